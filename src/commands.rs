@@ -5,12 +5,16 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
+use crate::closed_loop;
 use crate::inputs::ZeroOrderHold;
 use crate::output::{self, FileNote, RunFolder, RunRecord, Status, Work};
 use crate::plots;
 use crate::progress::Progress;
+use crate::residual::ResidualLog;
 use crate::scenario::{Resolved, Scenario, TAIJI_DEFAULT_TOML};
-use crate::simulate::{ControlInput, Outcome, Simulation, gap_exits, simulate};
+use crate::simulate::{
+    ControlInput, Outcome, Sample, SampledNoise, Simulation, gap_exits, simulate,
+};
 
 /// `dfacs simulate`.
 #[derive(clap::Args, Debug, Clone)]
@@ -99,11 +103,13 @@ pub fn run_simulate(args: &SimulateArgs) -> Result<(), Failure> {
 
     let control = match inputs.control {
         None => ControlInput::None,
-        Some((law, Some(period))) => {
-            ControlInput::Sampled(ZeroOrderHold::new(Box::new(law), period))
-        }
-        Some((law, None)) => ControlInput::Continuous(Box::new(law)),
+        Some((law, Some(period))) => ControlInput::Sampled(ZeroOrderHold::new(law, period)),
+        Some((law, None)) => ControlInput::Continuous(law),
     };
+    let mut noise = inputs.noise;
+    let mut residual = ResidualLog::default();
+    let params = resolved.params.clone();
+    let mut log_sample = |s: &Sample<'_>| residual.record(s, &params);
     let sim = Simulation {
         params: &resolved.params,
         x0: inputs.x0,
@@ -112,6 +118,11 @@ pub fn run_simulate(args: &SimulateArgs) -> Result<(), Failure> {
         integrator: inputs.integrator,
         control,
         disturbances: &inputs.disturbances,
+        noise: noise.as_mut().map(|n| n as &mut dyn SampledNoise),
+        on_sample: inputs
+            .design
+            .is_some()
+            .then_some(&mut log_sample as &mut dyn FnMut(&Sample<'_>)),
     };
     let started = Instant::now();
     let bar = Progress::new(&resolved.name, args.quiet);
@@ -156,6 +167,11 @@ pub fn run_simulate(args: &SimulateArgs) -> Result<(), Failure> {
         wall,
     )
     .map_err(|e| Failure::Run(format!("cannot write {}: {e}", dir.display())))?;
+    let closed_loop = match &inputs.design {
+        Some(design) => closed_loop::write(folder.dir(), design, &residual, &resolved.housing.gap)
+            .map_err(|e| Failure::Run(format!("cannot write {}: {e}", dir.display())))?,
+        None => String::new(),
+    };
     if let Status::Failed(why) = status {
         let _ = folder.mark_incomplete(&format!("the run failed: {why}\n"));
         return Err(Failure::Run(format!(
@@ -168,7 +184,7 @@ pub fn run_simulate(args: &SimulateArgs) -> Result<(), Failure> {
         .map_err(|e| Failure::Run(format!("cannot finish {}: {e}", dir.display())))?;
     if !args.quiet {
         print!(
-            "{}",
+            "{}{closed_loop}",
             summary(&origin, &resolved, &outcome, &warnings, wall, &dir)
         );
     }
@@ -261,9 +277,10 @@ fn summary(
         }
         (None, None) => format!("{:?}", r.integrator.method).to_lowercase(),
     };
-    let control = match &r.control {
-        None => "no control".to_owned(),
-        Some(c) => match c.sample_period {
+    let control = match (&r.control, &r.controller) {
+        (_, Some(c)) => format!("LQG controller sampled every {} s", c.sample_period),
+        (None, None) => "no control".to_owned(),
+        (Some(c), None) => match c.sample_period {
             Some(t) => format!("control sampled every {t} s"),
             None => "continuous control".to_owned(),
         },

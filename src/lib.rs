@@ -2,7 +2,9 @@
 //! with two test masses (MODEL.md).
 
 pub mod absolute;
+pub mod closed_loop;
 pub mod commands;
+pub mod control;
 pub mod double_double;
 pub mod forces;
 pub mod gravity;
@@ -11,6 +13,7 @@ pub mod integrate;
 pub mod jacobian;
 pub mod linear;
 pub mod model;
+pub mod noise;
 pub mod operating_point;
 pub mod output;
 pub mod params;
@@ -19,9 +22,11 @@ pub mod progress;
 pub mod real;
 pub mod reference;
 pub mod relative;
+pub mod residual;
 pub mod rhs_json;
 pub mod rotation;
 pub mod scenario;
 pub mod simulate;
+pub mod spectrum;
 pub mod state;
 pub mod validation;

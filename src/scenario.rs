@@ -3,7 +3,9 @@
 //! A scenario names the parameters (partial overrides of the Taiji default,
 //! the names of the `dfacs rhs` JSON), the initial state (offsets from the
 //! nominal operating point), the integrator and its tolerances, the span
-//! and output interval, the control law and the disturbance models.
+//! and output interval, the control law (a linear feedback, or the LQG
+//! controller designed on the linear model), the disturbance models and
+//! seeded noise.
 //! [`Scenario::parse`] reads it strictly (unknown fields are errors that
 //! name the line); [`Scenario::resolve`] checks the physics and builds what
 //! the driver runs. The embedded default is `scenarios/taiji-default.toml`.
@@ -18,11 +20,14 @@ use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
 use serde::ser::{SerializeMap, Serializer};
 use serde::{Deserialize, Serialize};
 
+use crate::control::design::{Design, LqgSpec, design};
+use crate::control::lqg::Lqg;
 use crate::inputs::{
-    ConstantDisturbance, Disturbances, Feature, FeedbackTerm, LinearFeedback,
+    ConstantDisturbance, ControlLaw, Disturbances, Feature, FeedbackTerm, LinearFeedback,
     SolarRadiationPressure,
 };
 use crate::integrate::{Adaptive, Method};
+use crate::noise::HeldWhiteNoise;
 use crate::params::{Params, ParamsOverride};
 use crate::simulate::Integrator;
 use crate::state::{NU, NW, NX, State};
@@ -57,6 +62,12 @@ pub struct Scenario {
     /// The control input u; none means u = 0.
     #[serde(default)]
     pub control: Option<ControlSpec>,
+    /// The LQG controller designed on the linear model, instead of `[control]`.
+    #[serde(default)]
+    pub controller: Option<LqgSpec>,
+    /// Seeded white noise held with the controller's samples.
+    #[serde(default)]
+    pub noise: Option<NoiseSpec>,
     /// Disturbance models; their inputs add up.
     #[serde(default, rename = "disturbance")]
     pub disturbances: Vec<DisturbanceSpec>,
@@ -191,6 +202,21 @@ pub struct FeedbackSpec {
     /// Diagonal gain, when `input` and `state` have the same size.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub diagonal: Option<Vec<f64>>,
+}
+
+/// `[noise]`: white noise of one-sided ASD per entry, drawn at each
+/// control sample and held over it.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct NoiseSpec {
+    /// Seed of the ChaCha8 generator: equal seeds give equal runs.
+    pub seed: u64,
+    /// Actuator noise added to u, by block [unit of u / sqrt(Hz)].
+    #[serde(default, skip_serializing_if = "NamedBlocks::is_empty")]
+    pub u: NamedBlocks<InputBlocks>,
+    /// External noise added to w, by block [unit of w / sqrt(Hz)].
+    #[serde(default, skip_serializing_if = "NamedBlocks::is_empty")]
+    pub w: NamedBlocks<DisturbanceBlocks>,
 }
 
 /// `[[disturbance]]`, by `type`.
@@ -468,6 +494,10 @@ pub struct Resolved {
     pub integrator: IntegratorSpec,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub control: Option<ControlSpec>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub controller: Option<LqgSpec>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub noise: Option<NoiseSpec>,
     pub disturbances: Vec<DisturbanceSpec>,
     pub housing: Housing,
     /// Settings given but not used, and similar notes for the user.
@@ -479,7 +509,10 @@ pub struct RunInputs {
     pub integrator: Integrator,
     pub x0: [f64; NX],
     /// The control law and its sample period (`None`: continuous).
-    pub control: Option<(LinearFeedback, Option<f64>)>,
+    pub control: Option<(Box<dyn ControlLaw>, Option<f64>)>,
+    /// The designed controller, when the law is the LQG one.
+    pub design: Option<Design>,
+    pub noise: Option<HeldWhiteNoise>,
     pub disturbances: Disturbances,
 }
 
@@ -543,9 +576,51 @@ impl Scenario {
             .integrator
             .build(&mut notes)
             .map_err(|(f, m)| bad(&f, m))?;
-        let control = match &self.control {
-            Some(c) => Some(c.build(&x0).map_err(|(f, m)| bad(&f, m))?),
+        let x_nominal = State::nominal(&params).to_array();
+        let (control, design) = match (&self.control, &self.controller) {
+            (Some(_), Some(_)) => {
+                return Err(bad(
+                    "controller",
+                    "give either [control] (a linear feedback) or [controller] (the LQG design), not both"
+                        .to_owned(),
+                ));
+            }
+            (Some(c), None) => {
+                let (law, period) = c.build(&x_nominal).map_err(|(f, m)| bad(&f, m))?;
+                (Some((Box::new(law) as Box<dyn ControlLaw>, period)), None)
+            }
+            (None, Some(spec)) => {
+                let d = design(&params, spec).map_err(|e| bad("controller", e.to_string()))?;
+                let law = Box::new(Lqg::new(d.clone())) as Box<dyn ControlLaw>;
+                (Some((law, Some(spec.sample_period))), Some(d))
+            }
+            (None, None) => (None, None),
+        };
+        let noise = match &self.noise {
             None => None,
+            Some(n) => {
+                let Some((_, Some(period))) = &control else {
+                    return Err(bad(
+                        "noise",
+                        "noise is held over control samples: it needs a sampled control law \
+                         ([controller], or [control] with sample_period)"
+                            .to_owned(),
+                    ));
+                };
+                let (asd_u, asd_w): ([f64; NU], [f64; NW]) = (n.u.flat(), n.w.flat());
+                for (field, values) in [("noise.u", &asd_u[..]), ("noise.w", &asd_w[..])] {
+                    if let Some(k) = values.iter().position(|v| !(*v >= 0.0 && v.is_finite())) {
+                        return Err(bad(
+                            field,
+                            format!(
+                                "entry {k}: an ASD must be non-negative and finite, got {}",
+                                values[k]
+                            ),
+                        ));
+                    }
+                }
+                Some(HeldWhiteNoise::new(n.seed, *period, &asd_u, &asd_w))
+            }
         };
         let mut models = Disturbances::default();
         for (i, d) in self.disturbances.iter().enumerate() {
@@ -566,6 +641,8 @@ impl Scenario {
             x0: x0.to_vec(),
             integrator: integrator_spec,
             control: self.control.clone(),
+            controller: self.controller.clone(),
+            noise: self.noise.clone(),
             disturbances: self.disturbances.clone(),
             housing: self.housing.clone(),
             notes,
@@ -574,6 +651,8 @@ impl Scenario {
             integrator,
             x0,
             control,
+            design,
+            noise,
             disturbances: models,
         };
         Ok((resolved, run))

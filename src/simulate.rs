@@ -7,7 +7,8 @@
 //! held until the next instant; it is never evaluated inside stages. RK4
 //! also restarts at every output time (it has no dense output) and takes
 //! equal steps of at most `step` in between. Disturbance models follow the
-//! state and are evaluated wherever f is.
+//! state and are evaluated wherever f is; sampled noise is drawn at the
+//! sample instants and held with u.
 
 use dfacs_generated as generated;
 
@@ -16,7 +17,7 @@ use crate::integrate::{
     Adaptive, IntegrationError, Method, OdeSystem, Stats, integrate_adaptive, integrate_rk4,
 };
 use crate::params::{NP, Params};
-use crate::state::{NU, NX, STATE_BLOCKS};
+use crate::state::{NU, NW, NX, STATE_BLOCKS};
 
 /// How the state is integrated.
 #[derive(Clone, Debug, PartialEq)]
@@ -41,6 +42,21 @@ pub enum ControlInput {
     Sampled(ZeroOrderHold<Box<dyn ControlLaw>>),
 }
 
+/// Random inputs drawn at each control sample and held until the next:
+/// actuator noise added to u, external noise added to w.
+pub trait SampledNoise {
+    fn draw(&mut self) -> ([f64; NU], [f64; NW]);
+}
+
+/// What one control sample applies until the next, for callers that log
+/// it: the state at the instant, the held u (noise included) and w there.
+pub struct Sample<'a> {
+    pub t: f64,
+    pub x: &'a [f64; NX],
+    pub u: &'a [f64; NU],
+    pub w: &'a [f64; NW],
+}
+
 /// One run to make.
 pub struct Simulation<'a> {
     pub params: &'a Params,
@@ -52,6 +68,10 @@ pub struct Simulation<'a> {
     pub integrator: Integrator,
     pub control: ControlInput,
     pub disturbances: &'a dyn DisturbanceModel,
+    /// Noise held with the samples of a sampled control law.
+    pub noise: Option<&'a mut dyn SampledNoise>,
+    /// Called at every control sample.
+    pub on_sample: Option<&'a mut dyn FnMut(&Sample<'_>)>,
 }
 
 /// The state at the output times.
@@ -103,16 +123,49 @@ struct Plant<'a> {
     flat: [f64; NP],
     control: &'a mut ControlInput,
     disturbances: &'a dyn DisturbanceModel,
+    /// The sampled noise held now, added to u and w.
+    held_noise: ([f64; NU], [f64; NW]),
 }
 
-impl OdeSystem<f64, NX> for Plant<'_> {
-    fn derivative(&mut self, t: f64, x: &[f64; NX]) -> [f64; NX] {
-        let u = match self.control {
+impl Plant<'_> {
+    /// u and w at (t, x).
+    fn inputs(&mut self, t: f64, x: &[f64; NX]) -> ([f64; NU], [f64; NW]) {
+        let mut u = match self.control {
             ControlInput::None => [0.0; NU],
             ControlInput::Continuous(law) => law.control(t, x),
             ControlInput::Sampled(hold) => *hold.held(),
         };
-        let w = self.disturbances.disturbance(t, x, self.params);
+        let mut w = self.disturbances.disturbance(t, x, self.params);
+        let (du, dw) = &self.held_noise;
+        u.iter_mut().zip(du).for_each(|(v, d)| *v += d);
+        w.iter_mut().zip(dw).for_each(|(v, d)| *v += d);
+        (u, w)
+    }
+
+    /// Samples the law (and draws the noise) at instant t.
+    fn sample(
+        &mut self,
+        t: f64,
+        x: &[f64; NX],
+        noise: &mut Option<&mut dyn SampledNoise>,
+        on_sample: &mut Option<&mut dyn FnMut(&Sample<'_>)>,
+    ) {
+        if let ControlInput::Sampled(hold) = &mut self.control {
+            hold.sample(t, x);
+        }
+        if let Some(noise) = noise {
+            self.held_noise = noise.draw();
+        }
+        if let Some(log) = on_sample {
+            let (u, w) = self.inputs(t, x);
+            log(&Sample { t, x, u: &u, w: &w });
+        }
+    }
+}
+
+impl OdeSystem<f64, NX> for Plant<'_> {
+    fn derivative(&mut self, t: f64, x: &[f64; NX]) -> [f64; NX] {
+        let (u, w) = self.inputs(t, x);
         let mut xdot = [0.0; NX];
         generated::rhs(t, x, &u, &w, &self.flat, &mut xdot);
         xdot
@@ -149,6 +202,8 @@ pub fn simulate(sim: Simulation<'_>, progress: &mut dyn FnMut(f64)) -> Outcome {
         integrator,
         mut control,
         disturbances,
+        mut noise,
+        mut on_sample,
     } = sim;
     let outputs = output_times(span, output_interval);
     let mut history = History::default();
@@ -156,12 +211,8 @@ pub fn simulate(sim: Simulation<'_>, progress: &mut dyn FnMut(f64)) -> Outcome {
     let mut samples = 0;
     let (mut t, mut x) = (0.0, x0);
     history.push(t, &x);
-    let period = match &mut control {
-        ControlInput::Sampled(hold) => {
-            hold.sample(t, &x);
-            samples += 1;
-            Some(hold.period())
-        }
+    let period = match &control {
+        ControlInput::Sampled(hold) => Some(hold.period()),
         _ => None,
     };
     let tol = SAME_INSTANT * period.map_or(output_interval, |p| p.min(output_interval));
@@ -170,7 +221,12 @@ pub fn simulate(sim: Simulation<'_>, progress: &mut dyn FnMut(f64)) -> Outcome {
         flat: params.to_flat(),
         control: &mut control,
         disturbances,
+        held_noise: ([0.0; NU], [0.0; NW]),
     };
+    if period.is_some() {
+        plant.sample(t, &x, &mut noise, &mut on_sample);
+        samples += 1;
+    }
     let (mut next_sample, mut next_output) = (1u64, 1usize);
     // Adaptive restarts begin from the previous segment's steps.
     let mut step_guess: Option<f64> = None;
@@ -252,10 +308,8 @@ pub fn simulate(sim: Simulation<'_>, progress: &mut dyn FnMut(f64)) -> Outcome {
         });
         t = end;
         x = x_end;
-        if let ControlInput::Sampled(hold) = &mut plant.control
-            && sample_at == Some(end)
-        {
-            hold.sample(t, &x);
+        if sample_at == Some(end) {
+            plant.sample(t, &x, &mut noise, &mut on_sample);
             samples += 1;
             next_sample += 1;
         }

@@ -194,6 +194,8 @@ fn sampled_run(integrator: Integrator) -> (Vec<(f64, [f64; NX])>, dfacs::simulat
         integrator,
         control: ControlInput::Sampled(ZeroOrderHold::new(Box::new(Recorder(calls.clone())), 0.1)),
         disturbances: &Disturbances::default(),
+        noise: None,
+        on_sample: None,
     };
     let outcome = simulate(sim, &mut |_| {});
     assert!(outcome.error.is_none(), "{:?}", outcome.error);
@@ -235,6 +237,8 @@ fn a_continuous_law_is_evaluated_in_every_stage() {
         integrator: Integrator::Rk4 { step: 0.1 },
         control: ControlInput::Continuous(Box::new(Recorder(calls.clone()))),
         disturbances: &Disturbances::default(),
+        noise: None,
+        on_sample: None,
     };
     let outcome = simulate(sim, &mut |_| {});
     assert_eq!(calls.borrow().len() as u64, outcome.stats.rhs_evaluations);
@@ -340,6 +344,8 @@ fn a_free_test_mass_follows_the_acceleration_of_f() {
             integrator,
             control: ControlInput::None,
             disturbances: &Disturbances::default(),
+            noise: None,
+            on_sample: None,
         };
         let outcome = simulate(sim, &mut |_| {});
         assert!(outcome.error.is_none());

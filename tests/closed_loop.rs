@@ -1,0 +1,356 @@
+//! The closed-loop DFACS of `scenarios/taiji-closed-loop.toml`: the LQG
+//! design on the linear model (Riccati solutions against SciPy, closed-loop
+//! poles, margins), the nonlinear day it flies (inside the gaps, the
+//! acceleration-noise budget), and the linear and nonlinear closed loops'
+//! responses to a small step.
+
+use std::process::Command;
+
+use dfacs::control::design::{DESIGN_STATES, Design, LqgSpec, ND, design};
+use dfacs::control::lqg::Lqg;
+use dfacs::control::margins::loop_margins;
+use dfacs::control::riccati::solve_dare;
+use dfacs::inputs::{ConstantDisturbance, Disturbances, ZeroOrderHold};
+use dfacs::integrate::{Adaptive, Method};
+use dfacs::linear::discrete::zoh;
+use dfacs::linear::{OperatingPoint, linearize};
+use dfacs::params::Params;
+use dfacs::residual::{ResidualLog, analyse};
+use dfacs::scenario::{Scenario, default_atol};
+use dfacs::simulate::{ControlInput, Integrator, Sample, SampledNoise, Simulation, simulate};
+use dfacs::state::{NW, NX, STATE_BLOCKS};
+use nalgebra::{Complex, DMatrix, DVector};
+
+const SCENARIO: &str = include_str!("../scenarios/taiji-closed-loop.toml");
+
+fn scenario() -> Scenario {
+    Scenario::parse(SCENARIO, "taiji-closed-loop.toml").expect("the shipped scenario parses")
+}
+
+fn spec() -> LqgSpec {
+    scenario()
+        .controller
+        .expect("the scenario flies the LQG controller")
+}
+
+fn shipped_design() -> Design {
+    design(&Params::taiji(), &spec()).expect("the shipped design succeeds")
+}
+
+fn to_json(m: &DMatrix<f64>) -> serde_json::Value {
+    m.row_iter()
+        .map(|r| r.iter().copied().collect::<Vec<f64>>())
+        .collect::<Vec<_>>()
+        .into()
+}
+
+/// scipy.linalg.solve_discrete_are on the design model's A with column-
+/// normalised B, `Q = C'C + 1e-6 I`, `R = I`: a 34-state problem with the
+/// model's unstable stiffness modes and near-unit-circle poles.
+#[test]
+fn the_riccati_solution_matches_scipy() {
+    let d = shipped_design();
+    let a = d.model.a.clone();
+    let mut b = d.model.b.clone();
+    for mut col in b.column_iter_mut() {
+        let norm = col.norm();
+        col /= norm;
+    }
+    let q = d.model.measure.transpose() * &d.model.measure + DMatrix::identity(ND, ND) * 1e-6;
+    let r = DMatrix::identity(b.ncols(), b.ncols());
+    let x = solve_dare(&a, &b, &q, &r).expect("solves");
+    let request =
+        serde_json::json!({"a": to_json(&a), "b": to_json(&b), "q": to_json(&q), "r": to_json(&r)});
+    let script = r#"
+import json, sys
+import numpy as np
+from scipy.linalg import solve_discrete_are
+m = json.load(sys.stdin)
+x = solve_discrete_are(*(np.array(m[k]) for k in "abqr"))
+print(json.dumps(x.tolist()))
+"#;
+    let mut child = Command::new("python3")
+        .args(["-c", script])
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("python3 runs (python3 -m pip install -r tests/requirements.txt)");
+    std::io::Write::write_all(
+        child.stdin.as_mut().expect("stdin"),
+        request.to_string().as_bytes(),
+    )
+    .expect("request written");
+    let out = child.wait_with_output().expect("python3 finishes");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let rows: Vec<Vec<f64>> = serde_json::from_slice(&out.stdout).expect("JSON from python");
+    let scipy = DMatrix::from_row_iterator(ND, ND, rows.into_iter().flatten());
+    let difference = (&x - &scipy).norm() / scipy.norm();
+    println!("|X - X_scipy| / |X_scipy| = {difference:e}");
+    // SciPy's QZ method and the doubling agree to the solution's own
+    // conditioning; 1e-8 is far above rounding and far below any error.
+    assert!(difference < 1e-8, "{difference:e}");
+}
+
+fn sorted(mut v: Vec<Complex<f64>>) -> Vec<Complex<f64>> {
+    v.sort_by(|x, y| x.norm().total_cmp(&y.norm()).then(x.im.total_cmp(&y.im)));
+    v
+}
+
+fn eigenvalues(m: &DMatrix<f64>) -> Vec<Complex<f64>> {
+    let evd = faer_eigenvalues(m);
+    sorted(evd)
+}
+
+fn faer_eigenvalues(m: &DMatrix<f64>) -> Vec<Complex<f64>> {
+    // nalgebra's complex eigenvalues (Schur) as an independent route to
+    // the ones the design computed with faer.
+    m.clone().complex_eigenvalues().iter().copied().collect()
+}
+
+/// Separation: the poles of plant and LQG controller together are those
+/// of the regulator, `A - B K`, and of the estimator error,
+/// `A - A L C`; all inside the unit circle.
+#[test]
+fn the_closed_loop_poles_are_the_regulator_and_estimator_poles_all_stable() {
+    let d = shipped_design();
+    let (a, b, c) = (&d.model.a, &d.model.b, &d.model.measure);
+    let regulator = eigenvalues(&(a - b * &d.gain));
+    let estimator = eigenvalues(&(a - a * &d.estimator * c));
+    let expected = sorted([regulator, estimator].concat());
+    assert_eq!(d.closed_loop.len(), 2 * ND);
+    for (got, want) in d.closed_loop.iter().zip(&expected) {
+        assert!((got - want).norm() < 1e-9, "{got} vs {want}");
+    }
+    let largest = d.closed_loop.iter().map(|z| z.norm()).fold(0.0, f64::max);
+    println!("largest closed-loop pole modulus {largest}");
+    assert!(largest < 1.0);
+}
+
+/// Every loop, broken at the plant input with the others closed, keeps
+/// the classical 30 deg of phase and 6 dB of gain, and crosses over near
+/// the bandwidth it was weighted for.
+#[test]
+fn every_loop_has_margins_and_crosses_over_near_its_bandwidth() {
+    let d = shipped_design();
+    let b = &d.spec.bandwidth;
+    for m in loop_margins(&d) {
+        println!("{m:?}");
+        let pm = m.phase_margin_deg.expect("a gain crossover");
+        let gm = m
+            .gain_margin_up_db
+            .expect("a phase crossover below Nyquist");
+        assert!(pm >= 30.0 && gm >= 6.0, "{m:?}");
+        let w = match &m.input[..m.input.find('.').unwrap_or(m.input.len())] {
+            "F_T" => b.drag_free,
+            "M_T" => b.spacecraft_attitude,
+            "F_E2" => b.suspension,
+            "M_E1" | "M_E2" => b.tm_attitude,
+            _ => b.oa,
+        };
+        let wc = m.crossover.expect("a gain crossover");
+        assert!((0.5 * w..=2.0 * w).contains(&wc), "{m:?} for {w} rad/s");
+    }
+}
+
+/// The shipped day on the nonlinear model: bounded, inside the gaps, and
+/// what the loops add to TM_1's acceleration below the requirement.
+#[test]
+fn the_closed_loop_day_stays_in_the_gaps_and_within_the_noise_budget() {
+    let s = scenario();
+    let (resolved, inputs) = s.resolve("taiji-closed-loop.toml").expect("resolves");
+    let Some((law, Some(period))) = inputs.control else {
+        panic!("a sampled law")
+    };
+    let mut noise = inputs.noise.expect("noise");
+    let mut log = ResidualLog::default();
+    let params = resolved.params.clone();
+    let mut record = |x: &Sample<'_>| log.record(x, &params);
+    let outcome = simulate(
+        Simulation {
+            params: &resolved.params,
+            x0: inputs.x0,
+            span: resolved.span,
+            output_interval: resolved.output_interval,
+            integrator: inputs.integrator,
+            control: ControlInput::Sampled(ZeroOrderHold::new(law, period)),
+            disturbances: &inputs.disturbances,
+            noise: Some(&mut noise as &mut dyn SampledNoise),
+            on_sample: Some(&mut record),
+        },
+        &mut |_| {},
+    );
+    assert!(outcome.error.is_none(), "{:?}", outcome.error);
+    // Samples at k T for k = 0 .. 863999; the span's end starts no sample.
+    assert_eq!(log.t.len(), 864_000);
+    let gap = resolved.housing.gap;
+    for (tm, max) in log.max_offset.iter().enumerate() {
+        for axis in 0..3 {
+            println!(
+                "TM{} axis {axis}: {:.3e} m of {:.1e}",
+                tm + 1,
+                max[axis],
+                gap[axis]
+            );
+            assert!(
+                max[axis] < 1e-2 * gap[axis],
+                "TM{} axis {axis}: {max:?}",
+                tm + 1
+            );
+        }
+    }
+    let report = analyse(&log, 1.0 / period).expect("a day is long enough");
+    let (total, coupling) = (report.total_band, report.coupling_band);
+    println!("total {total:?}\ncoupling {coupling:?}");
+    // What the loops add stays below the requirement in every bin.
+    assert!(coupling.max_ratio < 1.0, "{coupling:?}");
+    // The total is the injected force noise at the requirement's level with
+    // the coupling added in power: the median of a Welch bin over 5
+    // segments (chi-square, 10 degrees of freedom, over 10) is 0.934 of its
+    // mean, so the median ratio is sqrt(0.934 (1 + c^2)), c the coupling's
+    // ratio; over the band's ~800 bins the median itself scatters by about 1%.
+    let expected = (0.934 * (1.0 + coupling.median_ratio.powi(2))).sqrt();
+    assert!(
+        (total.median_ratio / expected - 1.0).abs() < 0.05,
+        "median {} vs {expected}",
+        total.median_ratio
+    );
+}
+
+/// One closed-loop run of `span` seconds from the nominal state with a
+/// constant `w`, the state at every control sample.
+fn nonlinear_response(d: &Design, w: [f64; NW], span: f64) -> Vec<[f64; NX]> {
+    let params = Params::taiji();
+    let period = d.spec.sample_period;
+    // Tolerances far below the response (tens of nanometres): atol a
+    // thousandth of the scenario default.
+    let atol: [f64; NX] = std::array::from_fn(|i| {
+        let block = STATE_BLOCKS
+            .iter()
+            .find(|b| b.range.contains(&i))
+            .expect("tiles");
+        default_atol(block.name) * 1e-3
+    });
+    let disturbances = Disturbances(vec![Box::new(ConstantDisturbance(w))]);
+    let outcome = simulate(
+        Simulation {
+            params: &params,
+            x0: d.x_op,
+            span,
+            output_interval: period,
+            integrator: Integrator::Adaptive {
+                method: Method::DormandPrince5,
+                settings: Box::new(Adaptive::new(1e-12, atol)),
+            },
+            control: ControlInput::Sampled(ZeroOrderHold::new(
+                Box::new(Lqg::new(d.clone())),
+                period,
+            )),
+            disturbances: &disturbances,
+            noise: None,
+            on_sample: None,
+        },
+        &mut |_| {},
+    );
+    assert!(outcome.error.is_none(), "{:?}", outcome.error);
+    outcome.history.x
+}
+
+/// The linear closed loop's response to a constant force `step` [N] on
+/// the spacecraft along SRF x: the design model with the force's E
+/// column, the same hold, and the controller's recursion written out here.
+fn linear_response(d: &Design, step: f64, samples: usize) -> Vec<DVector<f64>> {
+    let params = Params::taiji();
+    let lin = linearize(&params, &OperatingPoint::nominal(&params, 0.0)).expect("linearises");
+    let rows: Vec<usize> = DESIGN_STATES.collect();
+    let mut model = lin.reduced.clone();
+    model.a = model.a.select_rows(&rows).select_columns(&rows);
+    model.b = model.b.select_rows(&rows);
+    model.e = model.e.select_rows(&rows).columns(0, 1).into_owned();
+    model.c = model.c.select_rows(&rows);
+    model.states = model.states[DESIGN_STATES].to_vec();
+    let discrete = zoh(&model, d.spec.sample_period).expect("discretises");
+    assert_eq!(discrete.a, d.model.a, "the design's own discrete A");
+    let (a, b, c) = (&d.model.a, &d.model.b, &d.model.measure);
+    let mut dx = DVector::zeros(ND);
+    let mut predicted = DVector::zeros(ND);
+    let mut response = Vec::with_capacity(samples);
+    for _ in 0..samples {
+        response.push(dx.clone());
+        let filtered = &predicted + &d.estimator * (c * &dx - c * &predicted);
+        let du = -(&d.gain * &filtered);
+        dx = a * &dx + b * &du + &discrete.e * step;
+        predicted = a * filtered + b * du;
+    }
+    response
+}
+
+/// Per block that a step moves: the largest |linear| response and the
+/// largest |nonlinear - linear| difference, nonlinear being the run with
+/// the step minus the run without (which removes the operating point's
+/// own drift).
+fn step_differences(d: &Design, step: f64, span: f64) -> Vec<(&'static str, f64, f64)> {
+    let mut w = [0.0; NW];
+    w[0] = step;
+    let with_step = nonlinear_response(d, w, span);
+    let without = nonlinear_response(d, [0.0; NW], span);
+    let linear = linear_response(d, step, with_step.len());
+    let design_rows = |x: &[f64; NX]| {
+        d.reduction
+            .error_coordinates(x)
+            .rows(DESIGN_STATES.start, ND)
+            .into_owned()
+    };
+    [("r_M1", 6..9), ("v_M1", 9..12), ("r_M2", 18..21), ("v_M2", 21..24)]
+        .into_iter()
+        .map(|(name, range)| {
+            let (mut peak, mut worst) = (0.0f64, 0.0f64);
+            for ((xs, x0), l) in with_step.iter().zip(&without).zip(&linear) {
+                let response = design_rows(xs) - design_rows(x0);
+                for i in range.clone() {
+                    peak = peak.max(l[i].abs());
+                    worst = worst.max((response[i] - l[i]).abs());
+                }
+            }
+            println!("{step:e} N, {name}: peak {peak:.3e}, largest difference {worst:.3e} ({:.2e} of the peak)", worst / peak);
+            (name, peak, worst)
+        })
+        .collect()
+}
+
+/// A 20 uN step of force on the spacecraft along SRF x (a fifth of the
+/// thrust authority, so nothing saturates), sample by sample over 300 s.
+/// What is left between the two closed loops is second order: relative to
+/// the peak it is about the offsets over the 0.1 m lever arms (3e-6 for
+/// TM_2's 0.34 um) or rounding, and it halves with the step where it is
+/// above rounding.
+#[test]
+fn linear_and_nonlinear_closed_loops_answer_a_small_step_alike() {
+    let d = shipped_design();
+    let span = 300.0;
+    let full = step_differences(&d, 2e-5, span);
+    let half = step_differences(&d, 1e-5, span);
+    for ((name, peak, worst), (_, half_peak, half_worst)) in full.iter().zip(&half) {
+        assert!(
+            *peak > 0.0 && *worst < 1e-6 * peak,
+            "{name}: {worst:e} of {peak:e}"
+        );
+        assert!(
+            (half_peak / peak - 0.5).abs() < 1e-6,
+            "{name}: linear scaling"
+        );
+        // Above rounding (1e-8 of the peak), a second-order difference
+        // relative to the peak halves with the step.
+        if *worst > 1e-8 * peak {
+            let ratio = (worst / peak) / (half_worst / half_peak);
+            assert!(
+                (1.6..2.4).contains(&ratio),
+                "{name}: relative difference ratio {ratio}"
+            );
+        }
+    }
+}
