@@ -307,3 +307,34 @@ fn the_readme_scenario_example_is_valid() {
     assert_eq!(resolved.disturbances.len(), 2);
     assert_eq!(inputs.x0[13], 1e-6);
 }
+
+/// The closed-loop settings: one control law at a time, noise only with a
+/// sampled law, and the design's own settings checked.
+#[test]
+fn closed_loop_settings_are_checked() {
+    let closed_loop = include_str!("../scenarios/taiji-closed-loop.toml");
+    let with_control = format!("{closed_loop}\n[control]\nsample_period = 0.1\n");
+    refused(&with_control, &["controller", "not both"]);
+    let noise_only = format!("{BASE}[noise]\nseed = 1\nu = {{ F_T = [1e-7, 0.0, 0.0] }}\n");
+    refused(&noise_only, &["noise", "sampled control law"]);
+    let negative = closed_loop.replace("u = { F_T = [1.7e-7,", "u = { F_T = [-1.7e-7,");
+    refused(&negative, &["noise.u", "entry 0", "non-negative"]);
+    let slow = closed_loop.replace("drag_free = 2.0", "drag_free = 0.0");
+    refused(&slow, &["controller", "bandwidth.drag_free", "positive"]);
+}
+
+/// A feedback term measures from the nominal state, not from the initial
+/// state: a TM_1 offset at t = 0 is commanded against at once.
+#[test]
+fn feedback_measures_from_the_nominal_state() {
+    let text = format!(
+        "{BASE}[initial]\nr_M1 = [1e-6, 0.0, 0.0]\n[control]\n\
+         [[control.feedback]]\ninput = \"F_E1\"\nstate = \"r_M1\"\ndiagonal = [-2.0, -3.0, -4.0]\n"
+    );
+    let scenario = Scenario::parse(&text, "feedback").expect("parses");
+    let (_, inputs) = scenario.resolve("feedback").expect("resolves");
+    let (mut law, period) = inputs.control.expect("a law");
+    assert_eq!(period, None);
+    let u = law.control(0.0, &inputs.x0);
+    assert_eq!(&u[6..9], &[-2e-6, 0.0, 0.0]);
+}
