@@ -12,6 +12,7 @@ use std::sync::OnceLock;
 
 use nalgebra::{Quaternion, Vector3};
 use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 use crate::absolute::to_absolute;
@@ -459,21 +460,43 @@ fn draw_panel<DB: DrawingBackend>(
         .light_line_style(RGBColor(235, 235, 235))
         .draw()
         .map_err(plot_error)?;
-    for (series, colour) in panel.series.iter().zip(COLOURS.iter().cycle()) {
-        let points: Vec<(f64, f64)> = decimate(&series.values)
-            .into_iter()
-            .map(|i| (t[i] / t_per, series.values[i] / per))
-            .collect();
-        let style = colour.stroke_width(2);
+    let lines = panel
+        .series
+        .iter()
+        .zip(COLOURS.iter().cycle())
+        .map(|(series, colour)| {
+            let points = decimate(&series.values)
+                .into_iter()
+                .map(|i| (t[i] / t_per, series.values[i] / per))
+                .collect();
+            (points, series.label.clone(), colour.stroke_width(2))
+        })
+        .collect();
+    lines_with_legend(&mut chart, lines, SeriesLabelPosition::UpperRight)
+}
+
+/// A chart on f64 axes.
+pub(crate) type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// A labelled line: its points, legend label and style.
+pub(crate) type Line = (Vec<(f64, f64)>, String, ShapeStyle);
+
+/// Draws labelled lines and their legend box.
+pub(crate) fn lines_with_legend<'a, DB: DrawingBackend + 'a>(
+    chart: &mut Chart<'a, DB>,
+    lines: Vec<Line>,
+    position: SeriesLabelPosition,
+) -> Result<(), PlotError> {
+    for (points, label, style) in lines {
         chart
             .draw_series(LineSeries::new(points, style))
             .map_err(plot_error)?
-            .label(&series.label)
+            .label(label)
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], style));
     }
     chart
         .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
+        .position(position)
         .background_style(WHITE.mix(0.85))
         .border_style(RGBColor(180, 180, 180))
         .label_font(("sans-serif", 16))
@@ -497,6 +520,45 @@ fn draw_figure<DB: DrawingBackend>(
     root.present().map_err(plot_error)
 }
 
+/// A figure that can draw itself on any plotters backend.
+pub(crate) trait Drawable {
+    fn draw<DB: DrawingBackend>(&self, root: DrawingArea<DB, Shift>) -> Result<(), PlotError>;
+}
+
+/// Writes `figure` as `dir/STEM.png` and `dir/STEM.svg`, each through a
+/// partial file renamed when whole; returns the two paths.
+pub(crate) fn write_png_and_svg(
+    dir: &Path,
+    stem: &str,
+    pixels: (u32, u32),
+    figure: &impl Drawable,
+) -> Result<[PathBuf; 2], PlotError> {
+    register_font()?;
+    // The bitmap backend picks its encoder from the extension, so the
+    // partial file is `STEM.partial.png`.
+    let png = dir.join(format!("{stem}.png"));
+    let partial = dir.join(format!("{stem}.partial.png"));
+    figure.draw(BitMapBackend::new(&partial, pixels).into_drawing_area())?;
+    std::fs::rename(&partial, &png).map_err(plot_error)?;
+    let svg = dir.join(format!("{stem}.svg"));
+    let mut text = String::new();
+    figure.draw(SVGBackend::with_string(&mut text, pixels).into_drawing_area())?;
+    write_atomically(&svg, text.as_bytes()).map_err(plot_error)?;
+    Ok([png, svg])
+}
+
+/// A state figure over the run's times.
+struct TimeFigure<'a> {
+    figure: &'a Figure,
+    t: &'a [f64],
+}
+
+impl Drawable for TimeFigure<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: DrawingArea<DB, Shift>) -> Result<(), PlotError> {
+        draw_figure(root, self.figure, self.t)
+    }
+}
+
 /// Pixel size of a figure with `rows` rows of panels.
 fn size(rows: usize) -> (u32, u32) {
     if rows > 2 { (1400, 1400) } else { (1400, 1000) }
@@ -505,31 +567,18 @@ fn size(rows: usize) -> (u32, u32) {
 /// Renders every figure of `history` into `dir` as `STEM.png` and
 /// `STEM.svg`; returns the files written.
 pub fn render(dir: &Path, history: &History, params: &Params) -> Result<Vec<PathBuf>, PlotError> {
-    register_font()?;
     let mut written = Vec::new();
     for figure in figures(history, params) {
-        // The bitmap backend picks its encoder from the extension, so the
-        // partial file is `STEM.partial.png`.
-        let png = dir.join(format!("{}.png", figure.stem));
-        let partial = dir.join(format!("{}.partial.png", figure.stem));
-        let pixels = size(figure.grid.0);
-        draw_figure(
-            BitMapBackend::new(&partial, pixels).into_drawing_area(),
-            &figure,
-            &history.t,
-        )?;
-        std::fs::rename(&partial, &png).map_err(plot_error)?;
-        written.push(png);
-
-        let svg = dir.join(format!("{}.svg", figure.stem));
-        let mut text = String::new();
-        draw_figure(
-            SVGBackend::with_string(&mut text, pixels).into_drawing_area(),
-            &figure,
-            &history.t,
-        )?;
-        write_atomically(&svg, text.as_bytes()).map_err(plot_error)?;
-        written.push(svg);
+        let drawable = TimeFigure {
+            figure: &figure,
+            t: &history.t,
+        };
+        written.extend(write_png_and_svg(
+            dir,
+            figure.stem,
+            size(figure.grid.0),
+            &drawable,
+        )?);
     }
     Ok(written)
 }

@@ -4,7 +4,7 @@
 //! acceleration-noise budget), and the linear and nonlinear closed loops'
 //! responses to a small step.
 
-use std::process::Command;
+mod common;
 
 use dfacs::control::design::{DESIGN_STATES, Design, LqgSpec, ND, design};
 use dfacs::control::lqg::Lqg;
@@ -69,25 +69,8 @@ m = json.load(sys.stdin)
 x = solve_discrete_are(*(np.array(m[k]) for k in "abqr"))
 print(json.dumps(x.tolist()))
 "#;
-    let mut child = Command::new("python3")
-        .args(["-c", script])
-        .stdin(std::process::Stdio::piped())
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .expect("python3 runs (python3 -m pip install -r tests/requirements.txt)");
-    std::io::Write::write_all(
-        child.stdin.as_mut().expect("stdin"),
-        request.to_string().as_bytes(),
-    )
-    .expect("request written");
-    let out = child.wait_with_output().expect("python3 finishes");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let rows: Vec<Vec<f64>> = serde_json::from_slice(&out.stdout).expect("JSON from python");
+    let out = common::python(script, &request.to_string());
+    let rows: Vec<Vec<f64>> = serde_json::from_slice(&out).expect("JSON from python");
     let scipy = DMatrix::from_row_iterator(ND, ND, rows.into_iter().flatten());
     let difference = (&x - &scipy).norm() / scipy.norm();
     println!("|X - X_scipy| / |X_scipy| = {difference:e}");
@@ -101,15 +84,10 @@ fn sorted(mut v: Vec<Complex<f64>>) -> Vec<Complex<f64>> {
     v
 }
 
+/// Eigenvalues by nalgebra's Schur form: a route independent of the faer
+/// decomposition the design used.
 fn eigenvalues(m: &DMatrix<f64>) -> Vec<Complex<f64>> {
-    let evd = faer_eigenvalues(m);
-    sorted(evd)
-}
-
-fn faer_eigenvalues(m: &DMatrix<f64>) -> Vec<Complex<f64>> {
-    // nalgebra's complex eigenvalues (Schur) as an independent route to
-    // the ones the design computed with faer.
-    m.clone().complex_eigenvalues().iter().copied().collect()
+    sorted(m.clone().complex_eigenvalues().iter().copied().collect())
 }
 
 /// Separation: the poles of plant and LQG controller together are those

@@ -1,7 +1,7 @@
 //! Welch spectra agree with `scipy.signal.welch` on the same samples
 //! (periodic Hann, half overlap, constant detrend, density scaling).
 
-use std::process::{Command, Stdio};
+mod common;
 
 use dfacs::spectrum::welch;
 use rand::{Rng, SeedableRng};
@@ -27,23 +27,9 @@ x = np.array(json.load(sys.stdin))
 f, p = welch(x, fs=4.0, window="hann", nperseg=512, noverlap=256, detrend="constant", scaling="density")
 print(json.dumps({"f": f.tolist(), "asd": np.sqrt(p).tolist()}))
 "#;
-    let mut child = Command::new("python3")
-        .args(["-c", script])
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("python3 runs (python3 -m pip install -r tests/requirements.txt)");
     let input = serde_json::to_string(&x).expect("json");
-    std::io::Write::write_all(child.stdin.as_mut().expect("stdin"), input.as_bytes())
-        .expect("written");
-    let out = child.wait_with_output().expect("python3 finishes");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let scipy: serde_json::Value = serde_json::from_slice(&out.stdout).expect("json");
+    let out = common::python(script, &input);
+    let scipy: serde_json::Value = serde_json::from_slice(&out).expect("json");
     let as_vec =
         |v: &serde_json::Value| -> Vec<f64> { serde_json::from_value(v.clone()).expect("numbers") };
     let (f, asd) = (as_vec(&scipy["f"]), as_vec(&scipy["asd"]));

@@ -7,8 +7,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::{BAND, NoiseReport, REQUIREMENT_ASD};
-use crate::output::write_atomically;
-use crate::plots::{PlotError, register_font};
+use crate::plots::{Drawable, PlotError, lines_with_legend, write_png_and_svg};
 
 fn log_points(frequency: &[f64], asd: &[f64]) -> Vec<(f64, f64)> {
     frequency
@@ -87,41 +86,20 @@ fn draw<DB: DrawingBackend>(
             BLACK.stroke_width(4),
         ),
     ];
-    for (points, name, style) in series {
-        chart
-            .draw_series(LineSeries::new(points, style))
-            .map_err(err)?
-            .label(name)
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], style));
-    }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .background_style(WHITE.mix(0.85))
-        .border_style(RGBColor(180, 180, 180))
-        .label_font(("sans-serif", 16))
-        .draw()
-        .map_err(err)?;
+    lines_with_legend(&mut chart, series.into(), SeriesLabelPosition::UpperRight)
+        .map_err(|e| e.0)?;
     root.present().map_err(err)
+}
+
+struct AsdFigure<'a>(&'a NoiseReport);
+
+impl Drawable for AsdFigure<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: DrawingArea<DB, Shift>) -> Result<(), PlotError> {
+        draw(root, self.0).map_err(PlotError)
+    }
 }
 
 /// Writes `asd.png` and `asd.svg` into `dir`.
 pub fn write_plot(dir: &Path, report: &NoiseReport) -> Result<(), PlotError> {
-    register_font()?;
-    let size = (1400, 900);
-    // The bitmap backend picks its encoder from the extension.
-    let partial = dir.join("asd.partial.png");
-    draw(
-        BitMapBackend::new(&partial, size).into_drawing_area(),
-        report,
-    )
-    .map_err(PlotError)?;
-    std::fs::rename(&partial, dir.join("asd.png")).map_err(|e| PlotError(e.to_string()))?;
-    let mut text = String::new();
-    draw(
-        SVGBackend::with_string(&mut text, size).into_drawing_area(),
-        report,
-    )
-    .map_err(PlotError)?;
-    write_atomically(&dir.join("asd.svg"), text.as_bytes()).map_err(|e| PlotError(e.to_string()))
+    write_png_and_svg(dir, "asd", (1400, 900), &AsdFigure(report)).map(drop)
 }

@@ -8,8 +8,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::run::CaseResult;
-use crate::output::write_atomic;
-use crate::plots::register_font;
+use crate::plots::{Drawable, PlotError, lines_with_legend, write_png_and_svg};
 use crate::state::STATE_BLOCKS;
 
 fn series(r: &CaseResult, block: &str) -> Vec<(f64, f64)> {
@@ -81,43 +80,29 @@ fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, r: &CaseResult) -> Res
             .light_line_style(RGBColor(235, 235, 235))
             .draw()
             .map_err(err)?;
-        for ((points, name), colour) in data.into_iter().zip(["TM1", "TM2"]).zip([BLUE, RED]) {
-            let style = colour.stroke_width(2);
-            chart
-                .draw_series(LineSeries::new(points, style))
-                .map_err(err)?
-                .label(name)
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], style));
-        }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::LowerRight)
-            .background_style(WHITE.mix(0.85))
-            .border_style(RGBColor(180, 180, 180))
-            .label_font(("sans-serif", 16))
-            .draw()
-            .map_err(err)?;
+        let lines = data
+            .into_iter()
+            .zip(["TM1", "TM2"])
+            .zip([BLUE, RED])
+            .map(|((points, name), colour)| (points, name.to_owned(), colour.stroke_width(2)))
+            .collect();
+        lines_with_legend(&mut chart, lines, SeriesLabelPosition::LowerRight).map_err(|e| e.0)?;
     }
     root.present().map_err(err)
 }
 
+struct ErrorFigure<'a>(&'a CaseResult);
+
+impl Drawable for ErrorFigure<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: DrawingArea<DB, Shift>) -> Result<(), PlotError> {
+        draw(root, self.0).map_err(PlotError)
+    }
+}
+
 /// Writes `case-N-error.png` and `.svg` into `dir`; returns a line saying so.
 pub fn write(r: &CaseResult, dir: &Path) -> Result<String, String> {
-    register_font().map_err(|e| e.to_string())?;
     let stem = format!("case-{}-error", r.case.number);
-    let size = (1400, 1000);
-    // The bitmap backend picks its encoder from the extension.
-    let partial = dir.join(format!("{stem}.partial.png"));
-    let png = dir.join(format!("{stem}.png"));
-    draw(BitMapBackend::new(&partial, size).into_drawing_area(), r)?;
-    std::fs::rename(&partial, &png).map_err(|e| format!("cannot write {}: {e}", png.display()))?;
-    let mut text = String::new();
-    draw(
-        SVGBackend::with_string(&mut text, size).into_drawing_area(),
-        r,
-    )?;
-    let svg = dir.join(format!("{stem}.svg"));
-    write_atomic(&svg, |w| std::io::Write::write_all(w, text.as_bytes()))
-        .map_err(|e| format!("cannot write {}: {e}", svg.display()))?;
+    let [png, svg] =
+        write_png_and_svg(dir, &stem, (1400, 1000), &ErrorFigure(r)).map_err(|e| e.to_string())?;
     Ok(format!("plots: {} and {}\n", png.display(), svg.display()))
 }

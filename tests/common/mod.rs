@@ -137,3 +137,31 @@ pub fn assert_refusal(output: (i32, String, String), status: i32, needle: &str, 
     );
     assert!(!stderr.contains("panicked"), "{stderr}");
 }
+
+/// Runs the Python `script` with `input` on its stdin and returns its
+/// stdout; the script's failure (or a missing numpy/scipy) fails the test
+/// with its stderr.
+pub fn python(script: &str, input: &str) -> Vec<u8> {
+    use std::io::Write;
+    use std::process::{Command, Stdio};
+    let mut child = Command::new("python3")
+        .args(["-c", script])
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("python3 runs (python3 -m pip install -r tests/requirements.txt)");
+    child
+        .stdin
+        .take()
+        .expect("stdin")
+        .write_all(input.as_bytes())
+        .expect("input written");
+    let out = child.wait_with_output().expect("python3 finishes");
+    assert!(
+        out.status.success(),
+        "python: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out.stdout
+}
