@@ -30,6 +30,9 @@ const FONT: &[u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");
 /// Most points drawn per curve; longer histories keep each bucket's extremes.
 const MAX_POINTS: usize = 4000;
 
+/// Curves with more points than this are drawn one pixel wide.
+const DENSE: usize = 500;
+
 /// Why a figure could not be made.
 #[derive(Debug)]
 pub struct PlotError(pub String);
@@ -465,11 +468,14 @@ fn draw_panel<DB: DrawingBackend>(
         .iter()
         .zip(COLOURS.iter().cycle())
         .map(|(series, colour)| {
-            let points = decimate(&series.values)
+            let points: Vec<(f64, f64)> = decimate(&series.values)
                 .into_iter()
                 .map(|i| (t[i] / t_per, series.values[i] / per))
                 .collect();
-            (points, series.label.clone(), colour.stroke_width(2))
+            // Wide strokes join a dense zigzag (noise) with miters that
+            // reach far outside the plotting area.
+            let width = if points.len() > DENSE { 1 } else { 2 };
+            (points, series.label.clone(), colour.stroke_width(width))
         })
         .collect();
     lines_with_legend(&mut chart, lines, SeriesLabelPosition::UpperRight)
