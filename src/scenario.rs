@@ -38,6 +38,10 @@ pub const TAIJI_DEFAULT_TOML: &str = include_str!("../scenarios/taiji-default.to
 /// Most output rows a run may ask for (the history is held in memory).
 pub const MAX_OUTPUT_ROWS: f64 = 1e7;
 
+/// Most control samples of an LQG run (each is logged for the spectra,
+/// 24 bytes).
+pub const MAX_LOGGED_SAMPLES: f64 = 1e7;
+
 /// How far a quaternion offset may be from unit length.
 pub const UNIT_TOLERANCE: f64 = 1e-9;
 
@@ -590,6 +594,17 @@ impl Scenario {
                 (Some((Box::new(law) as Box<dyn ControlLaw>, period)), None)
             }
             (None, Some(spec)) => {
+                // Every sample of the LQG law is logged for the spectra.
+                let samples = self.span / spec.sample_period;
+                if samples > MAX_LOGGED_SAMPLES {
+                    return Err(bad(
+                        "controller.sample_period",
+                        format!(
+                            "gives {samples:e} control samples over the span, more than the \
+                             {MAX_LOGGED_SAMPLES:e} a closed-loop run logs"
+                        ),
+                    ));
+                }
                 let d = design(&params, spec).map_err(|e| bad("controller", e.to_string()))?;
                 let law = Box::new(Lqg::new(d.clone())) as Box<dyn ControlLaw>;
                 (Some((law, Some(spec.sample_period))), Some(d))

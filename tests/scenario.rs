@@ -321,6 +321,11 @@ fn closed_loop_settings_are_checked() {
     refused(&negative, &["noise.u", "entry 0", "non-negative"]);
     let slow = closed_loop.replace("drag_free = 2.0", "drag_free = 0.0");
     refused(&slow, &["controller", "bandwidth.drag_free", "positive"]);
+    let fast = closed_loop.replace("sample_period = 0.1 ", "sample_period = 1e-4 ");
+    refused(
+        &fast,
+        &["controller.sample_period", "8.64e8 control samples"],
+    );
 }
 
 /// A feedback term measures from the nominal state, not from the initial
