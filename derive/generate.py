@@ -1,4 +1,5 @@
-"""Regenerates the model: derives f and its exact Jacobians, writes generated/ir/, runs codegen.
+"""Regenerates the model: derives f and its exact Jacobians, writes generated/ir/, runs codegen;
+also writes CasADi's own C for the same functions into bench/casadi-c/c/ (benchmarks only).
 
 Usage: python3 derive/generate.py
 
@@ -20,11 +21,17 @@ from layout import CONTROL, DISTURBANCE, PARAMS, STATE, TIME
 DERIVE_DIR = Path(__file__).resolve().parent
 ROOT = DERIVE_DIR.parent
 IR_DIR = ROOT / "generated" / "ir"
+# CasADi's own C for the same functions, for the side-by-side benchmarks only.
+CASADI_C_DIR = ROOT / "bench" / "casadi-c" / "c"
+CASADI_C_PREFIX = "casadi_c_"
 CASADI_VERSION = "3.8.2"
 
 
-def functions():
-    """The generated functions: (CasADi Function, doc), all with inputs (t, x, u, w, p)."""
+def functions(prefix=""):
+    """The generated functions: (CasADi Function, doc), all with inputs (t, x, u, w, p).
+
+    `prefix` goes in front of each function's name (the C symbols).
+    """
     t = ca.SX.sym("t")
     x = ca.SX.sym("x", STATE.size)
     u = ca.SX.sym("u", CONTROL.size)
@@ -36,7 +43,7 @@ def functions():
     opts = ir_export.function_options()
 
     def function(name, outputs):
-        return ca.Function(name, args, [v for _, v in outputs], names_in, [k for k, _ in outputs], opts)
+        return ca.Function(prefix + name, args, [v for _, v in outputs], names_in, [k for k, _ in outputs], opts)
 
     return [
         (function("rhs", [("xdot", xdot)]),
@@ -52,6 +59,17 @@ def functions():
     ]
 
 
+def write_casadi_c():
+    """CasADi's C code (Function.generate's code generator) for the same functions, one file."""
+    shutil.rmtree(CASADI_C_DIR, ignore_errors=True)
+    CASADI_C_DIR.mkdir(parents=True)
+    cg = ca.CodeGenerator("model.c", {"with_header": True})
+    for f, _ in functions(CASADI_C_PREFIX):
+        cg.add(f)
+    cg.generate(str(CASADI_C_DIR) + "/")
+    print(f"CasADi C: {CASADI_C_DIR.relative_to(ROOT)}/model.c")
+
+
 def main() -> int:
     if ca.__version__ != CASADI_VERSION:
         print(f"error: CasADi {CASADI_VERSION} required (derive/requirements.txt), found {ca.__version__}", file=sys.stderr)
@@ -64,6 +82,7 @@ def main() -> int:
         ir = ir_export.to_ir(f, doc, input_meta, sha)
         (IR_DIR / f"{f.name()}.json").write_text(ir_export.dumps(ir))
         print(f"{f.name()}: {ir['n_work']} registers, {len(ir['instructions'])} instructions")
+    write_casadi_c()
     codegen = ["cargo", "run", "--quiet", "--release", "-p", "dfacs-codegen", "--",
                "--ir", str(IR_DIR), "--out", str(ROOT / "generated")]
     return subprocess.run(codegen, cwd=ROOT).returncode

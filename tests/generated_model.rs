@@ -6,7 +6,7 @@ mod common;
 
 use common::finite_difference::{central_differences, compare};
 use common::random::{Regime, points};
-use common::{load_vectors, max_block_scaled_error};
+use common::{jacobian_error, load_vectors, max_block_scaled_error};
 use dfacs::model::{Jacobians, Model};
 use dfacs::params::Params;
 use dfacs::state::{NU, NW, NX, STATE_BLOCKS, State};
@@ -98,30 +98,6 @@ fn separate_and_fused_functions_agree_exactly() {
     assert_eq!(fused::JAC_X_ROW, generated::jac_x::JAC_X_ROW);
     assert_eq!(fused::JAC_U_ROW, generated::jac_u::JAC_U_ROW);
     assert_eq!(fused::JAC_W_ROW, generated::jac_w::JAC_W_ROW);
-}
-
-/// Per row block of the state and column: the largest |error| over the
-/// block's rows divided by (the largest |reference| there + `floor` times
-/// the largest |reference| in the whole row block).
-fn jacobian_error(got: &DMatrix<f64>, want: &DMatrix<f64>, floor: f64) -> (f64, usize, usize) {
-    let mut worst = (0.0, 0, 0);
-    for block in &STATE_BLOCKS {
-        let rows = block.range.clone();
-        let block_max = want.rows_range(rows.clone()).amax();
-        for col in 0..want.ncols() {
-            let col_max = (rows.clone()).fold(0.0_f64, |m, r| m.max(want[(r, col)].abs()));
-            let scale = col_max + floor * block_max;
-            for r in rows.clone() {
-                let diff = (got[(r, col)] - want[(r, col)]).abs();
-                let e = if scale > 0.0 { diff / scale } else { diff };
-                let e = if e.is_nan() { f64::INFINITY } else { e };
-                if e > worst.0 {
-                    worst = (e, r, col);
-                }
-            }
-        }
-    }
-    worst
 }
 
 fn dense(j: &Jacobians) -> [DMatrix<f64>; 3] {

@@ -1,5 +1,5 @@
 //! Helpers shared by the integration tests: the independent 50-digit test
-//! vectors of f (tests/data/rhs-vectors.json) and a block-scaled comparison.
+//! vectors of f (tests/data/rhs-vectors.json) and block-scaled comparisons of f and of Jacobians.
 #![allow(dead_code)]
 
 pub mod dual;
@@ -8,6 +8,7 @@ pub mod random;
 
 use dfacs::params::{NP, Params, ParamsOverride};
 use dfacs::state::{NU, NW, NX, STATE_BLOCKS};
+use nalgebra::DMatrix;
 use serde::Deserialize;
 
 /// Where the test vectors live.
@@ -118,6 +119,30 @@ pub fn max_block_scaled_error(got: &[f64; NX], want: &[f64; NX]) -> (f64, &'stat
     for (block, (e, i)) in STATE_BLOCKS.iter().zip(block_scaled_errors(got, want)) {
         if e > worst.0 {
             worst = (e, block.name, i);
+        }
+    }
+    worst
+}
+
+/// Per row block of the state and column: the largest |error| over the
+/// block's rows divided by (the largest |reference| there + `floor` times
+/// the largest |reference| in the whole row block).
+pub fn jacobian_error(got: &DMatrix<f64>, want: &DMatrix<f64>, floor: f64) -> (f64, usize, usize) {
+    let mut worst = (0.0, 0, 0);
+    for block in &STATE_BLOCKS {
+        let rows = block.range.clone();
+        let block_max = want.rows_range(rows.clone()).amax();
+        for col in 0..want.ncols() {
+            let col_max = (rows.clone()).fold(0.0_f64, |m, r| m.max(want[(r, col)].abs()));
+            let scale = col_max + floor * block_max;
+            for r in rows.clone() {
+                let diff = (got[(r, col)] - want[(r, col)]).abs();
+                let e = if scale > 0.0 { diff / scale } else { diff };
+                let e = if e.is_nan() { f64::INFINITY } else { e };
+                if e > worst.0 {
+                    worst = (e, r, col);
+                }
+            }
         }
     }
     worst
