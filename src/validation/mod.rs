@@ -12,4 +12,4 @@ pub mod scenario;
 
 pub use command::{ValidateArgs, ValidateError, run};
 pub use report::table as report_table;
-pub use run::{ARBITER_RTOL, CaseResult, PathCost, RTOL, run_case};
+pub use run::{ARBITER_RTOL, CaseResult, PathCost, RTOL, arbiter_state, relative_atol, run_case};

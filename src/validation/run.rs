@@ -47,6 +47,12 @@ fn typical_absolute(block: &str) -> f64 {
     }
 }
 
+/// The Dormand-Prince cases' absolute tolerance of the relative path at
+/// relative tolerance `rtol`: `rtol` times each block's typical size.
+pub fn relative_atol(rtol: f64) -> [f64; NX] {
+    atol(typical_relative, rtol)
+}
+
 fn atol(per_block: impl Fn(&str) -> f64, scale: f64) -> [f64; NX] {
     let mut atol = [0.0; NX];
     for b in &STATE_BLOCKS {
@@ -128,6 +134,39 @@ impl CaseResult {
     }
 }
 
+/// DOP853 at `ARBITER_RTOL` with the absolute blocks' tolerances.
+fn arbiter_settings() -> Adaptive<NX> {
+    let mut settings = Adaptive::new(ARBITER_RTOL, atol(typical_absolute, 1.0));
+    settings.min_step = 1e-6;
+    settings
+}
+
+/// The scenario's relative state at `span` by the arbiter alone: the
+/// absolute path in precision `T` from the scenario's initial state,
+/// transformed back at the end. A reference for f64 runs of the relative
+/// model far more accurate than they can be.
+pub fn arbiter_state<T: Real>(span: f64) -> Result<[f64; NX], IntegrationError> {
+    let params = scenario::params();
+    let x0 = scenario::initial_state(&params);
+    let mut arbiter = AbsolutePath {
+        params: &params,
+        inputs: scenario::inputs(),
+    };
+    let abs0 = to_absolute(T::zero(), &x0.map(T::from_f64), &params);
+    let end = T::from_f64(span);
+    let (abs, _) = integrate_adaptive(
+        &mut arbiter,
+        Method::Dop853,
+        &arbiter_settings(),
+        T::zero(),
+        abs0,
+        end,
+        &[],
+        |_, _| {},
+    )?;
+    Ok(to_relative(end, &abs, &params).map(T::to_f64))
+}
+
 fn relative_path() -> RelativePath<crate::relative::ConstantInputs> {
     RelativePath::new(&scenario::params(), scenario::inputs())
 }
@@ -164,7 +203,7 @@ pub fn run_case<T: Real>(
             integrate_rk4(&mut relative_path(), 0.0, x0, span, step, &mut record)?.1
         }
         Integrator::DormandPrince => {
-            let settings = Adaptive::new(RTOL, atol(typical_relative, RTOL));
+            let settings = Adaptive::new(RTOL, relative_atol(RTOL));
             integrate_adaptive(
                 &mut relative_path(),
                 Method::DormandPrince5,
@@ -218,8 +257,7 @@ pub fn run_case<T: Real>(
             .1
         }
         Integrator::DormandPrince => {
-            let mut settings = Adaptive::new(ARBITER_RTOL, atol(typical_absolute, 1.0));
-            settings.min_step = 1e-6;
+            let settings = arbiter_settings();
             let grid_t: Vec<T> = grid.iter().map(|&g| T::from_f64(g)).collect();
             integrate_adaptive(
                 &mut arbiter,

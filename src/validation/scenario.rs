@@ -30,7 +30,8 @@ pub struct Case {
     pub paper_velocity: f64,
 }
 
-const DAY: f64 = 86_400.0;
+/// One day [s].
+pub const DAY: f64 = 86_400.0;
 /// 365.25 days.
 pub const YEAR: f64 = 31_557_600.0;
 /// Grid on which adaptive runs are compared [s].

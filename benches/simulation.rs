@@ -1,0 +1,174 @@
+//! Simulation throughput of the generated model on the validation scenario
+//! (MODEL.md section 9): case 1 (RK4, 1000 s steps, 1 year) and a 1-day
+//! Dormand-Prince 5(4) run at rtol 1e-12 (validation case 5's settings).
+//! Prints the median wall time of a few repeats, the RHS evaluations, the
+//! real-time factor, and each run's largest test-mass position error
+//! against the validation's DOP853 arbiter (the absolute path in
+//! double-double at rtol 1e-24, `dfacs::validation::arbiter_state`).
+//!
+//! `cargo bench --bench simulation` also writes
+//! `target/tmp/simulation-bench.json`: the scenario as flat vectors (t0, x0,
+//! u, w, p), these figures and final states, and the reference's, which
+//! `benches/casadi_integrators.py` reads to run the same case through
+//! `casadi.integrator`.
+
+use std::time::Instant;
+
+use dfacs::double_double::DoubleDouble;
+use dfacs::integrate::{
+    Adaptive, IntegrationError, Method, Stats, integrate_adaptive, integrate_rk4,
+};
+use dfacs::relative::RelativePath;
+use dfacs::state::{NX, STATE_BLOCKS};
+use dfacs::validation::scenario::{self, DAY, YEAR};
+use dfacs::validation::{RTOL, arbiter_state, relative_atol};
+use serde_json::json;
+
+/// Timed repeats of each run; the median is reported.
+const REPEATS: usize = 5;
+/// RK4 step of case 1 [s].
+const RK4_STEP: f64 = 1000.0;
+
+/// One timed run: the median wall time and the last repeat's result.
+struct Timed {
+    wall_s: f64,
+    stats: Stats,
+    x_end: [f64; NX],
+}
+
+type Outcome = Result<([f64; NX], Stats), IntegrationError>;
+
+fn timed(repeats: usize, mut run: impl FnMut() -> Outcome) -> Result<Timed, IntegrationError> {
+    let mut walls = Vec::with_capacity(repeats);
+    let mut last = None;
+    for _ in 0..repeats {
+        let start = Instant::now();
+        let out = run()?;
+        walls.push(start.elapsed().as_secs_f64());
+        last = Some(out);
+    }
+    walls.sort_by(f64::total_cmp);
+    let (x_end, stats) =
+        last.ok_or_else(|| IntegrationError::InvalidSettings("no repeats".into()))?;
+    Ok(Timed {
+        wall_s: walls[walls.len() / 2],
+        stats,
+        x_end,
+    })
+}
+
+/// The largest position difference [m] over the two test masses.
+fn tm_position_error(a: &[f64; NX], b: &[f64; NX]) -> f64 {
+    STATE_BLOCKS
+        .iter()
+        .filter(|blk| blk.name == "r_M1" || blk.name == "r_M2")
+        .map(|blk| {
+            blk.range
+                .clone()
+                .map(|i| (a[i] - b[i]).powi(2))
+                .sum::<f64>()
+                .sqrt()
+        })
+        .fold(0.0, f64::max)
+}
+
+fn adaptive(method: Method, rtol: f64, span: f64) -> Outcome {
+    let params = scenario::params();
+    let x0 = scenario::initial_state(&params);
+    let settings = Adaptive::new(rtol, relative_atol(rtol));
+    let mut system = RelativePath::new(&params, scenario::inputs());
+    integrate_adaptive(
+        &mut system,
+        method,
+        &settings,
+        0.0,
+        x0,
+        span,
+        &[],
+        |_, _| {},
+    )
+}
+
+fn rk4(span: f64) -> Outcome {
+    let params = scenario::params();
+    let x0 = scenario::initial_state(&params);
+    let mut system = RelativePath::new(&params, scenario::inputs());
+    integrate_rk4(&mut system, 0.0, x0, span, RK4_STEP, |_, _| {})
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    // `cargo test --benches` runs bench binaries with no arguments; `cargo
+    // bench` passes --bench. Only the latter times anything.
+    if !std::env::args().any(|a| a == "--bench") {
+        return Ok(());
+    }
+    let rk4_year = timed(REPEATS, || rk4(YEAR))?;
+    let dopri_day = timed(REPEATS, || adaptive(Method::DormandPrince5, RTOL, DAY))?;
+    let reference_year = arbiter_state::<DoubleDouble>(YEAR)?;
+    let reference_day = arbiter_state::<DoubleDouble>(DAY)?;
+
+    println!(
+        "{:<36} {:>12} {:>14} {:>18} {:>24}",
+        "run", "wall [ms]", "RHS evals", "real-time factor", "TM position error [m]"
+    );
+    let rows = [
+        (
+            "RK4 1000 s, 1 year (case 1)",
+            &rk4_year,
+            YEAR,
+            &reference_year,
+        ),
+        (
+            "Dormand-Prince rtol 1e-12, 1 day",
+            &dopri_day,
+            DAY,
+            &reference_day,
+        ),
+    ];
+    for (name, run, span, reference) in rows {
+        println!(
+            "{name:<36} {:>12.2} {:>14} {:>18.3e} {:>24.3e}",
+            1e3 * run.wall_s,
+            run.stats.rhs_evaluations,
+            span / run.wall_s,
+            tm_position_error(&run.x_end, reference)
+        );
+    }
+
+    let params = scenario::params();
+    let inputs = scenario::inputs();
+    let figures = |run: &Timed| {
+        json!({
+            "wall_s": run.wall_s,
+            "rhs_evaluations": run.stats.rhs_evaluations,
+            "accepted": run.stats.accepted,
+            "rejected": run.stats.rejected,
+            "x_end": run.x_end.to_vec(),
+        })
+    };
+    let out = json!({
+        "about": "benches/simulation.rs: the validation scenario and the Rust runs, for benches/casadi_integrators.py",
+        "t0": 0.0,
+        "x0": scenario::initial_state(&params).to_vec(),
+        "u": inputs.u.to_vec(),
+        "w": inputs.w.to_vec(),
+        "p": params.to_flat().to_vec(),
+        "rk4": { "step": RK4_STEP, "span": YEAR, "repeats": REPEATS, "rust": figures(&rk4_year) },
+        "adaptive": {
+            "rtol": RTOL,
+            "atol": relative_atol(RTOL).to_vec(),
+            "span": DAY,
+            "repeats": REPEATS,
+            "rust": figures(&dopri_day),
+        },
+        "reference": {
+            "method": "the validation's DOP853 arbiter: the absolute path in double-double at rtol 1e-24, transformed to relative states",
+            "year": reference_year.to_vec(),
+            "day": reference_day.to_vec(),
+        },
+    });
+    let path = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("simulation-bench.json");
+    std::fs::write(&path, serde_json::to_string_pretty(&out)?)?;
+    println!("wrote {}", path.display());
+    Ok(())
+}
