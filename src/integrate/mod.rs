@@ -114,13 +114,15 @@ fn is_after<T: Real>(a: T, b: T) -> bool {
     a.partial_cmp(&b) == Some(core::cmp::Ordering::Greater)
 }
 
-/// `x + h * sum_j a_j k_j` over the stages with non-zero coefficients.
+/// `x + h * sum_j a_j k_j` over the stages with non-zero coefficients, the
+/// sum taken in stage order. Stage-major loops over the entries, which
+/// vectorise.
 fn combine<T: Real, const N: usize>(x: &[T; N], h: T, terms: &[(T, &[T; N])]) -> [T; N] {
-    core::array::from_fn(|i| {
-        let mut s = T::zero();
-        for (a, k) in terms {
-            s += *a * k[i];
+    let mut s = [T::zero(); N];
+    for (a, k) in terms {
+        for (s, k) in s.iter_mut().zip(k.iter()) {
+            *s += *a * *k;
         }
-        x[i] + h * s
-    })
+    }
+    core::array::from_fn(|i| x[i] + h * s[i])
 }
