@@ -4,7 +4,7 @@ Usage: cargo bench --bench simulation && python3 benches/casadi_integrators.py [
 
 Reads what `benches/simulation.rs` wrote (default
 target/tmp/simulation-bench.json): the scenario as flat vectors (x0, u, w,
-p), the Rust runs' median wall times and final states, and the
+p), the Rust runs' median CPU and wall times and final states, and the
 validation's DOP853 arbiter (the absolute path in double-double at rtol
 1e-24) at 1 day and 1 year as the reference. Builds the
 same model from derive/model.py (the CasADi expressions the generated code
@@ -19,9 +19,11 @@ comes from) and runs
   per-block ones; BDF with Newton (the default) and Adams with functional
   iteration (the non-stiff choice).
 
-For each: median wall time of the calls (construction and jit compilation
-excluded), the test-mass position error against the reference, and the
-ratio of its wall time to the Rust run's. Quaternions: the Rust runs
+For each: the median time of the calls (construction and jit compilation
+excluded) as the thread's CPU time (time.thread_time, like the Rust
+benchmarks: the shared machine's other jobs are not counted), the
+test-mass position error against the reference, and the ratio of its time
+to the Rust run's. Quaternions: the Rust runs
 renormalise them after each step, CasADi's do not.
 """
 
@@ -55,13 +57,13 @@ def tm_position_error(a, b):
 
 
 def timed(f, args, repeats):
-    """Median wall time of `repeats` calls, and the last result's xf."""
-    walls, xf = [], None
+    """Median thread CPU time of `repeats` calls, and the last result's xf."""
+    times, xf = [], None
     for _ in range(repeats):
-        start = time.perf_counter()
+        start = time.thread_time()
         xf = np.array(f(**args)["xf"]).ravel()
-        walls.append(time.perf_counter() - start)
-    return statistics.median(walls), xf
+        times.append(time.thread_time() - start)
+    return statistics.median(times), xf
 
 
 def main():
@@ -99,15 +101,15 @@ def main():
          adaptive["rust"], ref_day),
     ]
     print(f"casadi {ca.__version__}; rk: {steps} steps; cvodes: reltol {adaptive['rtol']:g}, abstol {atol:g}")
-    print(f"{'CasADi run':<32} {'wall [ms]':>11} {'Rust [ms]':>11} {'CasADi/Rust':>12} "
+    print(f"{'CasADi run':<32} {'CPU [ms]':>11} {'Rust [ms]':>11} {'CasADi/Rust':>12} "
           f"{'RHS evals':>10} {'Rust evals':>10} {'TM error [m]':>13} {'Rust error [m]':>15}")
     for name, plugin, span, opts, rust, ref in runs:
         f = ca.integrator(name.split(",")[0].replace(" ", "_").replace("/", "_").replace("+", "jit"),
                           plugin, dae, 0.0, span, opts)
-        wall, xf = timed(f, call, args.repeats)
+        cpu, xf = timed(f, call, args.repeats)
         stats = f.stats()
         evals = stats.get("nfevals", 4 * stats.get("n_call_step", 0))
-        print(f"{name:<32} {1e3 * wall:>11.1f} {1e3 * rust['wall_s']:>11.1f} {wall / rust['wall_s']:>12.1f} "
+        print(f"{name:<32} {1e3 * cpu:>11.2f} {1e3 * rust['cpu_s']:>11.2f} {cpu / rust['cpu_s']:>12.1f} "
               f"{evals:>10} {rust['rhs_evaluations']:>10} {tm_position_error(xf, ref):>13.3e} "
               f"{tm_position_error(np.array(rust['x_end']), ref):>15.3e}")
     return 0

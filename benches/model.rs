@@ -4,9 +4,12 @@
 //! f64, the reference's Jacobians by dual numbers and central differences of
 //! the generated rhs; at the Taiji operating point with small loads.
 //!
+//! Times are the benchmark thread's CPU time (`common::ThreadCpuTime`).
 //! `cargo bench --bench model` ends with a table: the median ns per call,
 //! the ratio to CasADi's C, and for the generated code its operation count
 //! (`generated/ir/*.json`) and ns per operation.
+
+mod common;
 
 use std::cell::RefCell;
 use std::collections::BTreeSet;
@@ -14,6 +17,7 @@ use std::hint::black_box;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
+use common::ThreadCpuTime;
 use criterion::Criterion;
 use dfacs::jacobian::{dfdu, dfdw, dfdx, reference_jacobians};
 use dfacs::model::Model;
@@ -73,7 +77,7 @@ fn generated_rhs(t: f64, x: &[f64; NX], u: &[f64; NU], w: &[f64; NW], p: &[f64; 
     xdot
 }
 
-fn benches(c: &mut Criterion, ran: &RefCell<BTreeSet<(String, String)>>) {
+fn benches(c: &mut Criterion<ThreadCpuTime>, ran: &RefCell<BTreeSet<(String, String)>>) {
     let casadi = CasadiC::new().unwrap_or_else(|e| panic!("{e}"));
     let params = Params::taiji();
     let pt = Point {
@@ -291,12 +295,21 @@ fn summary(dir: &Path, ran: &BTreeSet<(String, String)>) {
             ops.map_or("-".to_string(), |n| n.to_string()),
             per_op
         );
+        if let (Some(g), Some(c), Some(fd)) = (ns[0], ns[1], ns[4]) {
+            println!(
+                "{:<18} central differences take {:.1}x the generated Rust's time, {:.1}x CasADi C's",
+                "",
+                fd / g,
+                fd / c
+            );
+        }
     }
 }
 
 fn main() {
     let dir: PathBuf = Path::new(env!("CARGO_TARGET_TMPDIR")).join("criterion");
     let mut c = Criterion::default()
+        .with_measurement(ThreadCpuTime)
         .output_directory(&dir)
         .warm_up_time(Duration::from_secs(1))
         .measurement_time(Duration::from_secs(3))

@@ -1,7 +1,8 @@
 //! Simulation throughput of the generated model on the validation scenario
 //! (MODEL.md section 9): case 1 (RK4, 1000 s steps, 1 year) and a 1-day
 //! Dormand-Prince 5(4) run at rtol 1e-12 (validation case 5's settings).
-//! Prints the median wall time of a few repeats, the RHS evaluations, the
+//! Prints the median time of a few repeats (the thread's CPU time,
+//! `common::thread_cpu_time`, and the wall time), the RHS evaluations, the
 //! real-time factor, and each run's largest test-mass position error
 //! against the validation's DOP853 arbiter (the absolute path in
 //! double-double at rtol 1e-24, `dfacs::validation::arbiter_state`).
@@ -12,7 +13,11 @@
 //! `benches/casadi_integrators.py` reads to run the same case through
 //! `casadi.integrator`.
 
+mod common;
+
 use std::time::Instant;
+
+use common::thread_cpu_time;
 
 use dfacs::double_double::DoubleDouble;
 use dfacs::integrate::{
@@ -29,8 +34,9 @@ const REPEATS: usize = 5;
 /// RK4 step of case 1 [s].
 const RK4_STEP: f64 = 1000.0;
 
-/// One timed run: the median wall time and the last repeat's result.
+/// One timed run: the median CPU and wall times and the last repeat's result.
 struct Timed {
+    cpu_s: f64,
     wall_s: f64,
     stats: Stats,
     x_end: [f64; NX],
@@ -39,18 +45,21 @@ struct Timed {
 type Outcome = Result<([f64; NX], Stats), IntegrationError>;
 
 fn timed(repeats: usize, mut run: impl FnMut() -> Outcome) -> Result<Timed, IntegrationError> {
-    let mut walls = Vec::with_capacity(repeats);
+    let (mut cpus, mut walls) = (Vec::with_capacity(repeats), Vec::with_capacity(repeats));
     let mut last = None;
     for _ in 0..repeats {
-        let start = Instant::now();
+        let (cpu, wall) = (thread_cpu_time(), Instant::now());
         let out = run()?;
-        walls.push(start.elapsed().as_secs_f64());
+        cpus.push((thread_cpu_time() - cpu).as_secs_f64());
+        walls.push(wall.elapsed().as_secs_f64());
         last = Some(out);
     }
+    cpus.sort_by(f64::total_cmp);
     walls.sort_by(f64::total_cmp);
     let (x_end, stats) =
         last.ok_or_else(|| IntegrationError::InvalidSettings("no repeats".into()))?;
     Ok(Timed {
+        cpu_s: cpus[cpus.len() / 2],
         wall_s: walls[walls.len() / 2],
         stats,
         x_end,
@@ -108,8 +117,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let reference_day = arbiter_state::<DoubleDouble>(DAY)?;
 
     println!(
-        "{:<36} {:>12} {:>14} {:>18} {:>24}",
-        "run", "wall [ms]", "RHS evals", "real-time factor", "TM position error [m]"
+        "{:<36} {:>10} {:>10} {:>10} {:>18} {:>24}",
+        "run", "CPU [ms]", "wall [ms]", "RHS evals", "real-time factor", "TM position error [m]"
     );
     let rows = [
         (
@@ -127,10 +136,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     ];
     for (name, run, span, reference) in rows {
         println!(
-            "{name:<36} {:>12.2} {:>14} {:>18.3e} {:>24.3e}",
+            "{name:<36} {:>10.2} {:>10.2} {:>10} {:>18.3e} {:>24.3e}",
+            1e3 * run.cpu_s,
             1e3 * run.wall_s,
             run.stats.rhs_evaluations,
-            span / run.wall_s,
+            span / run.cpu_s,
             tm_position_error(&run.x_end, reference)
         );
     }
@@ -139,6 +149,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let inputs = scenario::inputs();
     let figures = |run: &Timed| {
         json!({
+            "cpu_s": run.cpu_s,
             "wall_s": run.wall_s,
             "rhs_evaluations": run.stats.rhs_evaluations,
             "accepted": run.stats.accepted,
