@@ -108,3 +108,25 @@ fn check_all() -> Result<(), LayoutMismatch> {
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_compiled_c_has_the_generated_layouts() {
+        assert_eq!(CasadiC::new().err(), None);
+    }
+
+    #[test]
+    fn another_layout_is_refused() {
+        let rhs = &ffi::FUNCTIONS[0];
+        let short = check(rhs, &[Pattern::dense_column(NX - 1)]).unwrap_err();
+        assert!(short.to_string().contains("rhs: output 0"), "{short}");
+        let count = check(rhs, &[]).unwrap_err();
+        assert!(
+            count.to_string().contains("5 inputs and 1 outputs"),
+            "{count}"
+        );
+    }
+}
