@@ -1,7 +1,7 @@
 //! One generated function module: the output sparsity constants and the
 //! straight-line function itself.
 
-use std::collections::BTreeSet;
+use std::collections::{BTreeMap, BTreeSet};
 
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::{ToTokens, format_ident, quote};
@@ -10,7 +10,7 @@ use crate::doc;
 use crate::error::Error;
 use crate::ir::{Function, Instr, Output};
 use crate::literal::{self, f64_expr};
-use crate::ops::{MathFn, Op};
+use crate::ops::{MathFn, Op, SIN_COS, UnaryOp};
 
 /// A function ready to emit: which registers are live, which inputs read.
 pub struct Plan<'a> {
@@ -21,6 +21,9 @@ pub struct Plan<'a> {
     read_inputs: Vec<bool>,
     /// Math functions called by live instructions.
     pub math: BTreeSet<MathFn>,
+    /// Registers whose sine and cosine are both live: [sin, cos] registers,
+    /// computed by one `math::sincos` at the first of the two.
+    sin_cos: BTreeMap<usize, [usize; 2]>,
     /// Whether a live instruction trips clippy's `eq_op` (`a - a`, `a < a`).
     pub equal_operands: bool,
     /// Whether a live constant lies near a `core::f64::consts` value
@@ -42,10 +45,27 @@ impl<'a> Plan<'a> {
                 }
             }
         }
+        let (mut sin_of, mut cos_of) = (BTreeMap::new(), BTreeMap::new());
+        for ins in &function.instructions {
+            if let Instr::Unary { op, out, a } = *ins
+                && live[out]
+            {
+                match op {
+                    UnaryOp::Sin => sin_of.entry(a).or_insert(out),
+                    UnaryOp::Cos => cos_of.entry(a).or_insert(out),
+                    _ => continue,
+                };
+            }
+        }
+        let sin_cos = sin_of
+            .iter()
+            .filter_map(|(&a, &sin)| cos_of.get(&a).map(|&cos| (a, [sin, cos])))
+            .collect();
         let mut plan = Plan {
             function,
             read_inputs: vec![false; function.inputs.len()],
             math: BTreeSet::new(),
+            sin_cos,
             equal_operands: false,
             near_named_constant: false,
             live,
@@ -56,6 +76,9 @@ impl<'a> Plan<'a> {
             }
             match *ins {
                 Instr::Input { input, .. } => plan.read_inputs[input] = true,
+                Instr::Unary { out, a, .. } if plan.paired(a, out) => {
+                    plan.math.insert(SIN_COS);
+                }
                 Instr::Unary { op, .. } => plan.math.extend(Op::Unary(op).math()),
                 Instr::Binary { op, a, b, .. } => {
                     plan.math.extend(Op::Binary(op).math());
@@ -68,6 +91,11 @@ impl<'a> Plan<'a> {
             }
         }
         plan
+    }
+
+    /// Whether `out` is the sine or cosine of `a` computed by `sincos`.
+    fn paired(&self, a: usize, out: usize) -> bool {
+        self.sin_cos.get(&a).is_some_and(|pair| pair.contains(&out))
     }
 
     fn is_emitted(&self, ins: &Instr) -> bool {
@@ -235,40 +263,90 @@ fn register(r: usize) -> Ident {
 /// one line.
 pub const REGISTERS_PER_LET: usize = 8;
 
-/// The body: each emitted instruction in order, register declarations
-/// before the first assignment of each group.
-fn body(f: &Function, plan: &Plan) -> Result<Vec<TokenStream>, Error> {
-    let emitted: Vec<&Instr> = f
-        .instructions
-        .iter()
-        .filter(|ins| plan.is_emitted(ins))
-        .collect();
-    let written: Vec<usize> = emitted.iter().filter_map(|ins| ins.out()).collect();
-    let mut groups = written.chunks(REGISTERS_PER_LET);
-    let mut n_written = 0;
-    let mut body = Vec::with_capacity(emitted.len() + written.len() / REGISTERS_PER_LET + 1);
-    for &ins in &emitted {
-        let Some(out) = ins.out() else {
-            if let Instr::Output { arg, output, nz } = *ins {
+/// One statement of the body: a store into an output, or an assignment
+/// to one register or (`sincos`) two.
+enum Statement {
+    Store(TokenStream),
+    Assign(Vec<usize>, TokenStream),
+}
+
+/// The statements in instruction order; the second of a sine-cosine pair
+/// is assigned with the first.
+fn statements(f: &Function, plan: &Plan) -> Result<Vec<Statement>, Error> {
+    let mut statements = Vec::with_capacity(f.instructions.len());
+    let mut paired_done = BTreeSet::new();
+    for ins in f.instructions.iter().filter(|ins| plan.is_emitted(ins)) {
+        statements.push(match *ins {
+            Instr::Output { arg, output, nz } => {
                 let (arg, name) = (register(arg), ident(&f.outputs[output].name));
                 let nz = Literal::usize_unsuffixed(nz);
-                body.push(quote!(#name[#nz] = #arg;));
+                Statement::Store(quote!(#name[#nz] = #arg;))
             }
-            continue;
+            Instr::Unary { out, a, .. } if plan.paired(a, out) => {
+                if !paired_done.insert(a) {
+                    continue;
+                }
+                let pair = plan.sin_cos[&a];
+                let arg = register(a);
+                Statement::Assign(pair.to_vec(), quote!(math::sincos(#arg)))
+            }
+            _ => match ins.out() {
+                Some(out) => Statement::Assign(vec![out], value(f, ins)?),
+                None => continue,
+            },
+        });
+    }
+    Ok(statements)
+}
+
+/// The body: each statement in order, register declarations before the
+/// first assignment of each group.
+fn body(f: &Function, plan: &Plan) -> Result<Vec<TokenStream>, Error> {
+    let statements = statements(f, plan)?;
+    let written: Vec<usize> = statements
+        .iter()
+        .flat_map(|s| match s {
+            Statement::Assign(outs, _) => outs.clone(),
+            Statement::Store(_) => vec![],
+        })
+        .collect();
+    let mut groups = written.chunks(REGISTERS_PER_LET);
+    let mut n_written = 0;
+    let mut body = Vec::with_capacity(statements.len() + written.len() / REGISTERS_PER_LET + 1);
+    for statement in statements {
+        let (outs, value) = match statement {
+            Statement::Store(store) => {
+                body.push(store);
+                continue;
+            }
+            Statement::Assign(outs, value) => (outs, value),
         };
-        let declare = n_written % REGISTERS_PER_LET == 0;
-        n_written += 1;
-        let (out, value) = (register(out), value(f, ins)?);
-        match declare.then(|| groups.next().unwrap_or_default()) {
-            // A group of one (the last): a plain `let`, not `let (w5);`.
-            Some([_]) => body.push(quote!(let #out = #value;)),
-            Some(group) => {
-                let names = group.iter().map(|&r| register(r));
-                body.push(quote!(let (#(#names),*);));
-                body.push(quote!(#out = #value;));
+        let mut declared: Vec<&[usize]> = Vec::new();
+        for _ in &outs {
+            if n_written % REGISTERS_PER_LET == 0 {
+                declared.push(groups.next().unwrap_or_default());
             }
-            None => body.push(quote!(#out = #value;)),
+            n_written += 1;
         }
+        let names: Vec<Ident> = outs.iter().map(|&r| register(r)).collect();
+        // A group of one (the last) assigned alone: a plain `let`, not `let (w5);`.
+        if let ([[only]], [out]) = (declared.as_slice(), names.as_slice())
+            && register(*only) == *out
+        {
+            body.push(quote!(let #out = #value;));
+            continue;
+        }
+        for group in declared {
+            let group: Vec<Ident> = group.iter().map(|&r| register(r)).collect();
+            body.push(match group.as_slice() {
+                [one] => quote!(let #one;),
+                _ => quote!(let (#(#group),*);),
+            });
+        }
+        body.push(match names.as_slice() {
+            [out] => quote!(#out = #value;),
+            _ => quote!((#(#names),*) = #value;),
+        });
     }
     Ok(body)
 }

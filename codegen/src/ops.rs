@@ -14,7 +14,20 @@ pub struct MathFn {
     /// Takes `(x, y)` rather than `(x)`.
     pub binary: bool,
     pub with_std: WithStd,
+    /// Returns `(f64, f64)` rather than `f64`.
+    pub pair: bool,
 }
+
+/// The sine and cosine of one argument in one call (`libm::sincos`, std's
+/// `sin_cos`): one argument reduction instead of two. `libm::sincos` runs
+/// the same kernels as `libm::sin` and `libm::cos` (the same bits), std's
+/// `sin_cos` is `(sin, cos)`.
+pub const SIN_COS: MathFn = MathFn {
+    name: "sincos",
+    binary: false,
+    with_std: WithStd::Method("sin_cos"),
+    pair: true,
+};
 
 /// What a [`MathFn`] calls when the `std` feature is on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -32,6 +45,7 @@ const fn math(name: &'static str, binary: bool, with_std: WithStd) -> MathFn {
         name,
         binary,
         with_std,
+        pair: false,
     }
 }
 
@@ -266,6 +280,11 @@ impl MathFn {
         } else {
             (quote!(x: f64), quote!(x))
         };
+        let ret = if self.pair {
+            quote!((f64, f64))
+        } else {
+            quote!(f64)
+        };
         let libm_body = quote!(libm::#name(#libm_args));
         let std_body = match self.with_std {
             WithStd::Method(method) => {
@@ -280,7 +299,7 @@ impl MathFn {
             WithStd::Libm => {
                 return quote! {
                     #[inline(always)]
-                    pub(crate) fn #name(#params) -> f64 {
+                    pub(crate) fn #name(#params) -> #ret {
                         #libm_body
                     }
                 };
@@ -289,12 +308,12 @@ impl MathFn {
         quote! {
             #[cfg(feature = "std")]
             #[inline(always)]
-            pub(crate) fn #name(#params) -> f64 {
+            pub(crate) fn #name(#params) -> #ret {
                 #std_body
             }
             #[cfg(not(feature = "std"))]
             #[inline(always)]
-            pub(crate) fn #name(#params) -> f64 {
+            pub(crate) fn #name(#params) -> #ret {
                 #libm_body
             }
         }

@@ -6,26 +6,14 @@
 
 #[cfg(feature = "std")]
 #[inline(always)]
-pub(crate) fn cos(x: f64) -> f64 {
-    x.cos()
+pub(crate) fn sincos(x: f64) -> (f64, f64) {
+    x.sin_cos()
 }
 
 #[cfg(not(feature = "std"))]
 #[inline(always)]
-pub(crate) fn cos(x: f64) -> f64 {
-    libm::cos(x)
-}
-
-#[cfg(feature = "std")]
-#[inline(always)]
-pub(crate) fn sin(x: f64) -> f64 {
-    x.sin()
-}
-
-#[cfg(not(feature = "std"))]
-#[inline(always)]
-pub(crate) fn sin(x: f64) -> f64 {
-    libm::sin(x)
+pub(crate) fn sincos(x: f64) -> (f64, f64) {
+    libm::sincos(x)
 }
 
 #[cfg(feature = "std")]
