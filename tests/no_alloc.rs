@@ -1,12 +1,16 @@
 //! The generated functions allocate nothing: a counting global allocator sees
 //! no allocation on this thread while rhs, each Jacobian and the fused
-//! function run.
+//! function run, nor while each integrator takes one step of the generated
+//! model.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
+use dfacs::integrate::{Adaptive, Method, integrate_adaptive, integrate_rk4};
 use dfacs::params::Params;
-use dfacs::state::{NU, NW, NX, State};
+use dfacs::relative::{ConstantInputs, RelativePath};
+use dfacs::scenario::default_atol;
+use dfacs::state::{NU, NW, NX, STATE_BLOCKS, State};
 use dfacs_generated as generated;
 
 struct Counting;
@@ -83,5 +87,58 @@ fn generated_functions_do_not_allocate() {
     assert!(xdot.iter().chain(&jx).all(|v| v.is_finite()));
     for (name, n) in counts {
         assert_eq!(n, 0, "{name} allocated {n} times");
+    }
+}
+
+#[test]
+fn one_integrator_step_of_the_generated_model_does_not_allocate() {
+    let params = Params::taiji();
+    let x0 = State::nominal(&params).to_array();
+    let inputs = ConstantInputs {
+        u: [1e-6; NU],
+        w: [1e-7; NW],
+    };
+    let mut system = RelativePath::new(&params, inputs);
+    let mut atol = [0.0; NX];
+    for block in &STATE_BLOCKS {
+        atol[block.range.clone()].fill(default_atol(block.name));
+    }
+    let mut settings = Adaptive::new(1e-10, atol);
+    let h = 0.1;
+    settings.initial_step = Some(h);
+    let outputs = [h];
+
+    let mut rk4 = None;
+    let n_rk4 = allocations_during(|| {
+        rk4 = Some(integrate_rk4(&mut system, 0.0, x0, h, h, |_, _| {}));
+    });
+    let mut adaptive = Vec::with_capacity(2);
+    let mut n_adaptive = Vec::with_capacity(2);
+    for method in [Method::DormandPrince5, Method::Dop853] {
+        let mut run = None;
+        n_adaptive.push(allocations_during(|| {
+            run = Some(integrate_adaptive(
+                &mut system,
+                method,
+                &settings,
+                0.0,
+                x0,
+                h,
+                &outputs,
+                |_, _| {},
+            ));
+        }));
+        adaptive.push((method, run));
+    }
+
+    let (x, stats) = rk4.expect("ran").expect("RK4 step succeeds");
+    assert_eq!(stats.accepted, 1);
+    assert!(x.iter().all(|v| v.is_finite()));
+    assert_eq!(n_rk4, 0, "an RK4 step allocated {n_rk4} times");
+    for ((method, run), n) in adaptive.into_iter().zip(n_adaptive) {
+        let (x, stats) = run.expect("ran").expect("adaptive step succeeds");
+        assert_eq!((stats.accepted, stats.rejected), (1, 0), "{method:?}");
+        assert!(x.iter().all(|v| v.is_finite()));
+        assert_eq!(n, 0, "a {method:?} step allocated {n} times");
     }
 }

@@ -24,7 +24,7 @@ const C: [&str; STAGES - 1] = [
 ];
 
 /// The non-zero a_ij of stages 2..12 as (i, j, value), 0-based.
-const A: &[(usize, usize, &str)] = &[
+const A: [(usize, usize, &str); 50] = [
     (1, 0, "5.26001519587677318785587544488e-2"),
     (2, 0, "1.97250569845378994544595329183e-2"),
     (2, 1, "5.91751709536136983633785987549e-2"),
@@ -124,7 +124,7 @@ fn dec<T: Real>(s: &str) -> T {
 
 pub(super) struct Dop853<T> {
     c: [T; STAGES - 1],
-    a: Vec<(usize, usize, T)>,
+    a: [(usize, usize, T); A.len()],
     b: [T; STAGES],
     e3: [T; STAGES],
     e5: [T; STAGES],
@@ -139,7 +139,7 @@ impl<T: Real> Dop853<T> {
         }
         Dop853 {
             c: C.map(dec),
-            a: A.iter().map(|&(i, j, s)| (i, j, dec(s))).collect(),
+            a: A.map(|(i, j, s)| (i, j, dec(s))),
             b,
             e3,
             e5: E5.map(dec),
@@ -168,18 +168,16 @@ impl<T: Real, const N: usize> Pair<T, N> for Dop853<T> {
         let mut k = [[T::zero(); N]; STAGES];
         k[0] = *k1;
         for stage in 1..STAGES {
-            let terms: Vec<(T, &[T; N])> = self
+            let terms = self
                 .a
                 .iter()
                 .filter(|(i, _, _)| *i == stage)
-                .map(|&(_, j, a)| (a, &k[j]))
-                .collect();
-            let x_stage = combine(x, h, &terms);
+                .map(|&(_, j, a)| (a, &k[j]));
+            let x_stage = combine(x, h, terms);
             k[stage] = system.derivative(t + self.c[stage - 1] * h, &x_stage);
         }
         let weighted = |w: &[T; STAGES]| -> [T; N] {
-            let terms: Vec<(T, &[T; N])> = w.iter().zip(&k).map(|(w, k)| (*w, k)).collect();
-            combine(&[T::zero(); N], h, &terms)
+            combine(&[T::zero(); N], h, w.iter().zip(&k).map(|(w, k)| (*w, k)))
         };
         let increment = weighted(&self.b);
         let x_new: [T; N] = core::array::from_fn(|i| x[i] + increment[i]);

@@ -92,21 +92,21 @@ impl<T: Real, const N: usize> Pair<T, N> for Dopri5<T, N> {
         h: T,
     ) -> Attempt<T, N> {
         let (a, c) = (&self.a, &self.c);
-        let k2 = system.derivative(t + c[0] * h, &combine(x, h, &[(a[0][0], k1)]));
+        let k2 = system.derivative(t + c[0] * h, &combine(x, h, [(a[0][0], k1)]));
         let k3 = system.derivative(
             t + c[1] * h,
-            &combine(x, h, &[(a[1][0], k1), (a[1][1], &k2)]),
+            &combine(x, h, [(a[1][0], k1), (a[1][1], &k2)]),
         );
         let k4 = system.derivative(
             t + c[2] * h,
-            &combine(x, h, &[(a[2][0], k1), (a[2][1], &k2), (a[2][2], &k3)]),
+            &combine(x, h, [(a[2][0], k1), (a[2][1], &k2), (a[2][2], &k3)]),
         );
         let k5 = system.derivative(
             t + c[3] * h,
             &combine(
                 x,
                 h,
-                &[
+                [
                     (a[3][0], k1),
                     (a[3][1], &k2),
                     (a[3][2], &k3),
@@ -119,7 +119,7 @@ impl<T: Real, const N: usize> Pair<T, N> for Dopri5<T, N> {
             &combine(
                 x,
                 h,
-                &[
+                [
                     (a[4][0], k1),
                     (a[4][1], &k2),
                     (a[4][2], &k3),
@@ -132,7 +132,7 @@ impl<T: Real, const N: usize> Pair<T, N> for Dopri5<T, N> {
         let x_new = combine(
             x,
             h,
-            &[
+            [
                 (b[0], k1),
                 (b[2], &k3),
                 (b[3], &k4),
@@ -147,7 +147,7 @@ impl<T: Real, const N: usize> Pair<T, N> for Dopri5<T, N> {
         let err = combine(
             &zero,
             h,
-            &[
+            [
                 (e[0], k1),
                 (e[1], &k3),
                 (e[2], &k4),
@@ -164,7 +164,7 @@ impl<T: Real, const N: usize> Pair<T, N> for Dopri5<T, N> {
         let dense = combine(
             &zero,
             h,
-            &[
+            [
                 (d[0], k1),
                 (d[1], &k3),
                 (d[2], &k4),

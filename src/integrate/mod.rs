@@ -114,12 +114,17 @@ fn is_after<T: Real>(a: T, b: T) -> bool {
     a.partial_cmp(&b) == Some(core::cmp::Ordering::Greater)
 }
 
-/// `x + h * sum_j a_j k_j` over the stages with non-zero coefficients.
-fn combine<T: Real, const N: usize>(x: &[T; N], h: T, terms: &[(T, &[T; N])]) -> [T; N] {
+/// `x + h * sum_j a_j k_j` over the stages with non-zero coefficients (an
+/// array or an iterator, so that no step collects them into an allocation).
+fn combine<'k, T: Real, const N: usize>(
+    x: &[T; N],
+    h: T,
+    terms: impl IntoIterator<Item = (T, &'k [T; N])> + Clone,
+) -> [T; N] {
     core::array::from_fn(|i| {
         let mut s = T::zero();
-        for (a, k) in terms {
-            s += *a * k[i];
+        for (a, k) in terms.clone() {
+            s += a * k[i];
         }
         x[i] + h * s
     })

@@ -42,18 +42,18 @@ pub fn integrate_rk4<T: Real, const N: usize>(
         let k1 = system.derivative(t, &x);
         let k2 = system.derivative(
             t + half * dt,
-            &combine(&x, half * dt, &[(T::from_f64(1.0), &k1)]),
+            &combine(&x, half * dt, [(T::from_f64(1.0), &k1)]),
         );
         let k3 = system.derivative(
             t + half * dt,
-            &combine(&x, half * dt, &[(T::from_f64(1.0), &k2)]),
+            &combine(&x, half * dt, [(T::from_f64(1.0), &k2)]),
         );
-        let k4 = system.derivative(t_next, &combine(&x, dt, &[(T::from_f64(1.0), &k3)]));
+        let k4 = system.derivative(t_next, &combine(&x, dt, [(T::from_f64(1.0), &k3)]));
         stats.rhs_evaluations += 4;
         x = combine(
             &x,
             dt * sixth,
-            &[
+            [
                 (T::from_f64(1.0), &k1),
                 (two, &k2),
                 (two, &k3),
