@@ -3,6 +3,7 @@
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use crate::inputs::ZeroOrderHold;
@@ -10,7 +11,7 @@ use crate::output::{self, FileNote, RunFolder, RunRecord, Status, Work};
 use crate::plots;
 use crate::progress::Progress;
 use crate::scenario::{Resolved, Scenario, TAIJI_DEFAULT_TOML};
-use crate::simulate::{ControlInput, Outcome, Simulation, gap_exits, simulate};
+use crate::simulate::{ControlInput, Outcome, Simulation, gap_exits, simulate_until};
 
 /// `dfacs simulate`.
 #[derive(clap::Args, Debug, Clone)]
@@ -41,6 +42,8 @@ pub enum Failure {
     BadInput(String),
     /// The run or its files failed (exit status 1).
     Run(String),
+    /// The run was interrupted (exit status 130, as after SIGINT).
+    Interrupted(String),
 }
 
 impl Failure {
@@ -49,6 +52,7 @@ impl Failure {
         match self {
             Failure::BadInput(_) => 2,
             Failure::Run(_) => 1,
+            Failure::Interrupted(_) => 130,
         }
     }
 }
@@ -56,7 +60,7 @@ impl Failure {
 impl std::fmt::Display for Failure {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            Failure::BadInput(m) | Failure::Run(m) => f.write_str(m),
+            Failure::BadInput(m) | Failure::Run(m) | Failure::Interrupted(m) => f.write_str(m),
         }
     }
 }
@@ -66,6 +70,20 @@ pub fn run_scenario(_args: &ScenarioArgs, out: &mut dyn Write) -> Result<(), Fai
     out.write_all(TAIJI_DEFAULT_TOML.as_bytes())
         .and_then(|()| out.flush())
         .map_err(|e| Failure::Run(format!("cannot write stdout: {e}")))
+}
+
+/// Set by the first SIGINT (Ctrl-C): the run stops after its current step.
+static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+
+/// The first SIGINT stops the run cleanly; a second one ends the process at
+/// once (the folder keeps its INCOMPLETE marker).
+fn handle_interrupts() -> Result<(), Failure> {
+    ctrlc::try_set_handler(|| {
+        if INTERRUPTED.swap(true, Ordering::Relaxed) {
+            std::process::exit(130);
+        }
+    })
+    .map_err(|e| Failure::Run(format!("cannot install the interrupt handler: {e}")))
 }
 
 /// The figures of each run, by file stem.
@@ -113,16 +131,18 @@ pub fn run_simulate(args: &SimulateArgs) -> Result<(), Failure> {
         control,
         disturbances: &inputs.disturbances,
     };
+    handle_interrupts()?;
     let started = Instant::now();
     let bar = Progress::new(&resolved.name, args.quiet);
     let span = resolved.span;
-    let outcome = simulate(sim, &mut |t| {
+    let progress = &mut |t: f64| {
         let rate = t / started.elapsed().as_secs_f64().max(1e-9);
         bar.set(
             &format!("t {t:.0} / {span:.0} s, {rate:.0}x real time,"),
             t / span,
         );
-    });
+    };
+    let outcome = simulate_until(sim, progress, &INTERRUPTED);
     bar.finish();
     let wall = started.elapsed();
 
@@ -144,6 +164,7 @@ pub fn run_simulate(args: &SimulateArgs) -> Result<(), Failure> {
     }
     let status = match &outcome.error {
         None => Status::Complete,
+        Some(e) if e.is_interrupt() => Status::Interrupted(e.to_string()),
         Some(e) => Status::Failed(e.to_string()),
     };
     write_folder(
@@ -156,12 +177,22 @@ pub fn run_simulate(args: &SimulateArgs) -> Result<(), Failure> {
         wall,
     )
     .map_err(|e| Failure::Run(format!("cannot write {}: {e}", dir.display())))?;
-    if let Status::Failed(why) = status {
-        let _ = folder.mark_incomplete(&format!("the run failed: {why}\n"));
-        return Err(Failure::Run(format!(
-            "the run failed: {why}; the history up to there is in {}",
-            dir.display()
-        )));
+    match status {
+        Status::Complete => {}
+        Status::Failed(why) => {
+            let _ = folder.mark_incomplete(&format!("the run failed: {why}\n"));
+            return Err(Failure::Run(format!(
+                "the run failed: {why}; the history up to there is in {}",
+                dir.display()
+            )));
+        }
+        Status::Interrupted(why) => {
+            let _ = folder.mark_incomplete(&format!("the run was {why}\n"));
+            return Err(Failure::Interrupted(format!(
+                "the run was {why}; the history up to there is in {}",
+                dir.display()
+            )));
+        }
     }
     folder
         .complete()
@@ -205,8 +236,15 @@ fn write_folder(
     wall: Duration,
 ) -> Result<(), Box<dyn std::error::Error>> {
     let history = &outcome.history;
-    output::write_csv(&folder.path("history.csv"), history)?;
-    output::write_npz(&folder.path("history.npz"), history)?;
+    // The history of a run that stopped early is named so, lest a copy of it
+    // pass for a whole run.
+    let stem = match status {
+        Status::Complete => "history",
+        Status::Failed(_) | Status::Interrupted(_) => "history.incomplete",
+    };
+    let (csv, npz) = (format!("{stem}.csv"), format!("{stem}.npz"));
+    output::write_csv(&folder.path(&csv), history)?;
+    output::write_npz(&folder.path(&npz), history)?;
     let note = |file: &str, holds: &str| FileNote {
         file: file.to_owned(),
         holds: holds.to_owned(),
@@ -230,11 +268,11 @@ fn write_folder(
         warnings,
         files: vec![
             note(
-                "history.csv",
+                &csv,
                 "t and the 43 states per output row; header `name [unit]`",
             ),
             note(
-                "history.npz",
+                &npz,
                 "`t` (N,) [s] and `x` (N, 43), columns as in `columns`",
             ),
             note("*.png, *.svg", FIGURES),

@@ -9,6 +9,9 @@
 //! equal steps of at most `step` in between. Disturbance models follow the
 //! state and are evaluated wherever f is.
 
+use std::fmt;
+use std::sync::atomic::{AtomicBool, Ordering};
+
 use dfacs_generated as generated;
 
 use crate::inputs::{ControlLaw, DisturbanceModel, ZeroOrderHold};
@@ -16,7 +19,7 @@ use crate::integrate::{
     Adaptive, IntegrationError, Method, OdeSystem, Stats, integrate_adaptive, integrate_rk4,
 };
 use crate::params::{NP, Params};
-use crate::state::{NU, NX, STATE_BLOCKS};
+use crate::state::{NU, NW, NX, STATE_BLOCKS};
 
 /// How the state is integrated.
 #[derive(Clone, Debug, PartialEq)]
@@ -77,8 +80,57 @@ pub struct Outcome {
     /// Times the control law was sampled.
     pub samples: u64,
     /// Why the run stopped before the end of the span, if it did.
-    pub error: Option<IntegrationError>,
+    pub error: Option<RunError>,
 }
+
+/// Why a run stopped before the end of its span.
+#[derive(Clone, Debug, PartialEq)]
+pub enum RunError {
+    /// The integrator stopped: non-finite state, step-size collapse,
+    /// interrupt, ...
+    Integration(IntegrationError),
+    /// An input entry was NaN or infinite where f was evaluated (the
+    /// earliest such time), and the integrator then stopped with `then`.
+    NonFiniteInput {
+        t: f64,
+        /// The entry, `u.F_T.2` or `w.tau_D1`.
+        entry: String,
+        value: f64,
+        /// What produced it: the control law or the disturbance models.
+        source: &'static str,
+        then: IntegrationError,
+    },
+}
+
+impl RunError {
+    /// Whether the run was interrupted rather than failed.
+    pub fn is_interrupt(&self) -> bool {
+        matches!(
+            self,
+            RunError::Integration(IntegrationError::Interrupted { .. })
+        )
+    }
+}
+
+impl fmt::Display for RunError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            RunError::Integration(e) => e.fmt(f),
+            RunError::NonFiniteInput {
+                t,
+                entry,
+                value,
+                source,
+                then,
+            } => write!(
+                f,
+                "input {entry} from the {source} is {value} at t = {t} s; then {then}"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for RunError {}
 
 /// Output and sample instants closer than this fraction of their interval
 /// are one instant (k T and j dt round differently).
@@ -103,6 +155,27 @@ struct Plant<'a> {
     flat: [f64; NP],
     control: &'a mut ControlInput,
     disturbances: &'a dyn DisturbanceModel,
+    /// The earliest non-finite input seen: (t, entry, value, source). Only
+    /// reported if the run fails, since a rejected trial step or the
+    /// initial-step probe may see one that the run never reaches.
+    fault: Option<InputFault>,
+    stop: &'a AtomicBool,
+}
+
+/// A non-finite input entry: (t, entry, value, source).
+type InputFault = (f64, String, f64, &'static str);
+
+/// The first non-finite entry of an input vector, as a fault at `t`.
+fn non_finite_input(
+    t: f64,
+    values: &[f64],
+    vector: &str,
+    names: &[&str],
+    source: &'static str,
+) -> Option<InputFault> {
+    let i = values.iter().position(|v| !v.is_finite())?;
+    let entry = format!("{vector}.{}", names.get(i).copied().unwrap_or("?"));
+    Some((t, entry, values[i], source))
 }
 
 impl OdeSystem<f64, NX> for Plant<'_> {
@@ -112,7 +185,18 @@ impl OdeSystem<f64, NX> for Plant<'_> {
             ControlInput::Continuous(law) => law.control(t, x),
             ControlInput::Sampled(hold) => *hold.held(),
         };
-        let w = self.disturbances.disturbance(t, x, self.params);
+        let w: [f64; NW] = self.disturbances.disturbance(t, x, self.params);
+        // Inputs of a finite state only: a spoilt stage state is the
+        // integrator's to report.
+        if x.iter().all(|v| v.is_finite()) {
+            self.fault =
+                non_finite_input(t, &u, "u", &generated::names::U, "control law").or_else(|| {
+                    non_finite_input(t, &w, "w", &generated::names::W, "disturbance models")
+                });
+            if self.fault.is_some() {
+                return [f64::NAN; NX];
+            }
+        }
         let mut xdot = [0.0; NX];
         generated::rhs(t, x, &u, &w, &self.flat, &mut xdot);
         xdot
@@ -124,6 +208,10 @@ impl OdeSystem<f64, NX> for Plant<'_> {
             let norm = q.iter().map(|v| v * v).sum::<f64>().sqrt();
             q.iter_mut().for_each(|v| *v /= norm);
         }
+    }
+
+    fn interrupted(&self) -> bool {
+        self.stop.load(Ordering::Relaxed)
     }
 
     fn entry_name(&self, i: usize) -> String {
@@ -141,6 +229,16 @@ fn add(total: &mut Stats, s: Stats) {
 
 /// Runs `sim`; `progress` sees the simulated time as it advances.
 pub fn simulate(sim: Simulation<'_>, progress: &mut dyn FnMut(f64)) -> Outcome {
+    simulate_until(sim, progress, &AtomicBool::new(false))
+}
+
+/// [`simulate`], stopping after the step at which `stop` is found set (an
+/// interrupt) with [`IntegrationError::Interrupted`].
+pub fn simulate_until(
+    sim: Simulation<'_>,
+    progress: &mut dyn FnMut(f64),
+    stop: &AtomicBool,
+) -> Outcome {
     let Simulation {
         params,
         x0,
@@ -170,16 +268,12 @@ pub fn simulate(sim: Simulation<'_>, progress: &mut dyn FnMut(f64)) -> Outcome {
         flat: params.to_flat(),
         control: &mut control,
         disturbances,
+        fault: None,
+        stop,
     };
     let (mut next_sample, mut next_output) = (1u64, 1usize);
     // Adaptive restarts begin from the previous segment's steps.
     let mut step_guess: Option<f64> = None;
-    let fail = |history, stats, samples, e| Outcome {
-        history,
-        stats,
-        samples,
-        error: Some(e),
-    };
 
     while t < span {
         let sample_at = match &plant.control {
@@ -238,7 +332,29 @@ pub fn simulate(sim: Simulation<'_>, progress: &mut dyn FnMut(f64)) -> Outcome {
         };
         let (x_end, s) = match result {
             Ok(r) => r,
-            Err(e) => return fail(history, stats, samples, e),
+            Err(e) => {
+                // A bad input is the likely cause of what the integrator saw.
+                let error = match plant.fault.take() {
+                    Some((t, entry, value, source))
+                        if !matches!(e, IntegrationError::Interrupted { .. }) =>
+                    {
+                        RunError::NonFiniteInput {
+                            t,
+                            entry,
+                            value,
+                            source,
+                            then: e,
+                        }
+                    }
+                    _ => RunError::Integration(e),
+                };
+                return Outcome {
+                    history,
+                    stats,
+                    samples,
+                    error: Some(error),
+                };
+            }
         };
         add(&mut stats, s);
         // Twice the mean step, the growth the step control allows after a

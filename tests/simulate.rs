@@ -433,7 +433,9 @@ step = 1e5
         "{}",
         record["status"]
     );
-    let (_, rows) = read_csv(&run.join("history.csv"));
+    // The history is named as what it is, never as a whole run's.
+    assert!(!run.join("history.csv").exists());
+    let (_, rows) = read_csv(&run.join("history.incomplete.csv"));
     assert!(rows.len() > 1 && rows.len() < 101, "{} rows", rows.len());
     assert!(rows.iter().flatten().all(|v| v.is_finite()));
 }

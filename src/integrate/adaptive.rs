@@ -4,7 +4,7 @@
 
 use super::dop853::Dop853;
 use super::dopri5::Dopri5;
-use super::{IntegrationError, OdeSystem, Stats, check_finite, is_after};
+use super::{IntegrationError, OdeSystem, Stats, check_finite, check_interrupt, is_after};
 use crate::real::Real;
 
 /// Which embedded pair to run.
@@ -304,6 +304,7 @@ fn drive<T: Real, const N: usize, P: Pair<T, N>>(
             previous_error = error.max(1e-4);
             rejected_last = false;
             h = h_new.min(settings.max_step);
+            check_interrupt(system, t)?;
         } else {
             stats.rejected += 1;
             rejections += 1;

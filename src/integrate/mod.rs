@@ -14,7 +14,7 @@ mod rk4;
 use std::fmt;
 
 pub use adaptive::{Adaptive, Method, integrate_adaptive};
-pub use rk4::integrate_rk4;
+pub use rk4::{integrate_rk4, rk4_step};
 
 use crate::real::Real;
 
@@ -24,6 +24,11 @@ pub trait OdeSystem<T: Real, const N: usize> {
     fn derivative(&mut self, t: T, x: &[T; N]) -> [T; N];
     /// Brings an accepted state back onto its manifold (unit quaternions).
     fn project(&self, _x: &mut [T; N]) {}
+    /// Whether the run is to stop (an interrupt); asked after every
+    /// accepted step.
+    fn interrupted(&self) -> bool {
+        false
+    }
     /// The name of state entry `i`, for error messages.
     fn entry_name(&self, i: usize) -> String {
         format!("x[{i}]")
@@ -55,6 +60,8 @@ pub enum IntegrationError {
     },
     /// Too many rejected steps in a row; `entry` limited them.
     TooManyRejections { t: f64, count: u32, entry: String },
+    /// [`OdeSystem::interrupted`] asked to stop; `t` is the last accepted step.
+    Interrupted { t: f64 },
     /// The step budget was used up before the end time.
     TooManySteps { t: f64, steps: u64 },
     /// The settings cannot give a run (non-positive step, reversed span, ...).
@@ -82,6 +89,9 @@ impl fmt::Display for IntegrationError {
                     "{count} rejected steps in a row at t = {t} s, limited by {entry}"
                 )
             }
+            IntegrationError::Interrupted { t } => {
+                write!(f, "interrupted after the step to t = {t} s")
+            }
             IntegrationError::TooManySteps { t, steps } => {
                 write!(f, "step budget of {steps} used up at t = {t} s")
             }
@@ -106,6 +116,18 @@ fn check_finite<T: Real, const N: usize>(
             entry: system.entry_name(i),
         }),
         None => Ok(()),
+    }
+}
+
+/// [`IntegrationError::Interrupted`] at `t` where the system asks to stop.
+fn check_interrupt<T: Real, const N: usize>(
+    system: &impl OdeSystem<T, N>,
+    t: T,
+) -> Result<(), IntegrationError> {
+    if system.interrupted() {
+        Err(IntegrationError::Interrupted { t: t.to_f64() })
+    } else {
+        Ok(())
     }
 }
 

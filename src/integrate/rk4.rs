@@ -1,6 +1,6 @@
 //! Classic fourth-order Runge-Kutta with a fixed step.
 
-use super::{IntegrationError, OdeSystem, Stats, check_finite, combine, is_after};
+use super::{IntegrationError, OdeSystem, Stats, check_finite, check_interrupt, combine, is_after};
 use crate::real::Real;
 
 /// Integrates from `t0` to `t_end` with steps of `h`; the last step is
@@ -23,9 +23,6 @@ pub fn integrate_rk4<T: Real, const N: usize>(
             t_end.to_f64()
         )));
     }
-    let half = T::ratio(1, 2);
-    let sixth = T::ratio(1, 6);
-    let two = T::from_f64(2.0);
     let mut stats = Stats::default();
     let mut x = x0;
     let mut t = t0;
@@ -38,33 +35,38 @@ pub fn integrate_rk4<T: Real, const N: usize>(
         #[allow(clippy::cast_precision_loss)]
         let next = t0 + T::from_f64(k as f64) * h;
         let t_next = if next < t_end { next } else { t_end };
-        let dt = t_next - t;
-        let k1 = system.derivative(t, &x);
-        let k2 = system.derivative(
-            t + half * dt,
-            &combine(&x, half * dt, [(T::from_f64(1.0), &k1)]),
-        );
-        let k3 = system.derivative(
-            t + half * dt,
-            &combine(&x, half * dt, [(T::from_f64(1.0), &k2)]),
-        );
-        let k4 = system.derivative(t_next, &combine(&x, dt, [(T::from_f64(1.0), &k3)]));
+        x = rk4_step(system, t, &x, t_next - t);
         stats.rhs_evaluations += 4;
-        x = combine(
-            &x,
-            dt * sixth,
-            [
-                (T::from_f64(1.0), &k1),
-                (two, &k2),
-                (two, &k3),
-                (T::from_f64(1.0), &k4),
-            ],
-        );
-        system.project(&mut x);
         t = t_next;
         check_finite(system, t, &x)?;
         stats.accepted += 1;
         observe(t, &x);
+        check_interrupt(system, t)?;
     }
     Ok((x, stats))
+}
+
+/// One RK4 step of `dt` from (t, x), projected back onto the manifold. Its
+/// own function, without faults or output, so that a release build can prove
+/// it panic-free (`checks/no-panic`).
+pub fn rk4_step<T: Real, const N: usize>(
+    system: &mut impl OdeSystem<T, N>,
+    t: T,
+    x: &[T; N],
+    dt: T,
+) -> [T; N] {
+    let half = T::ratio(1, 2);
+    let one = T::from_f64(1.0);
+    let two = T::from_f64(2.0);
+    let k1 = system.derivative(t, x);
+    let k2 = system.derivative(t + half * dt, &combine(x, half * dt, [(one, &k1)]));
+    let k3 = system.derivative(t + half * dt, &combine(x, half * dt, [(one, &k2)]));
+    let k4 = system.derivative(t + dt, &combine(x, dt, [(one, &k3)]));
+    let mut x_new = combine(
+        x,
+        dt * T::ratio(1, 6),
+        [(one, &k1), (two, &k2), (two, &k3), (one, &k4)],
+    );
+    system.project(&mut x_new);
+    x_new
 }

@@ -54,6 +54,8 @@ pub enum Status {
     Complete,
     /// Stopped early; the history ends at the failure.
     Failed(String),
+    /// Stopped by an interrupt; the history ends at the last output before.
+    Interrupted(String),
 }
 
 /// Work and time of a run.
