@@ -1,0 +1,9 @@
+//! `dfacs rhs` request reader and evaluation: any text gives a response or
+//! an error, never a panic.
+#![no_main]
+
+use libfuzzer_sys::fuzz_target;
+
+fuzz_target!(|text: &str| {
+    let _ = dfacs::rhs_json::evaluate(text);
+});
