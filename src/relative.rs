@@ -5,7 +5,7 @@ use dfacs_generated as generated;
 
 use crate::integrate::OdeSystem;
 use crate::params::{NP, Params};
-use crate::state::{NU, NW, NX, STATE_BLOCKS};
+use crate::state::{NU, NW, NX};
 
 /// The inputs at time t as seen from the relative state: (u, w).
 pub trait Inputs {
@@ -25,10 +25,19 @@ impl Inputs for ConstantInputs {
     }
 }
 
+/// Where the quaternion blocks start: constants, so that the optimiser
+/// drops the bounds checks (a search of the block table by name kept them,
+/// and with them a panic path in every integrator step; `checks/no-panic`).
+const QUATERNIONS: [usize; 3] = [
+    generated::index::x::Q_S,
+    generated::index::x::Q_M1,
+    generated::index::x::Q_M2,
+];
+
 /// Renormalises the quaternion blocks of a 43-entry state in place.
 pub fn normalize_quaternions<T: crate::real::Real>(x: &mut [T; NX]) {
-    for block in STATE_BLOCKS.iter().filter(|b| b.name.starts_with("q_")) {
-        let q = &mut x[block.range.clone()];
+    for at in QUATERNIONS {
+        let q = &mut x[at..at + 4];
         let norm = q.iter().fold(T::zero(), |s, &v| s + v * v).sqrt();
         q.iter_mut().for_each(|v| *v /= norm);
     }
@@ -67,5 +76,21 @@ impl<I: Inputs> OdeSystem<f64, NX> for RelativePath<I> {
             .copied()
             .unwrap_or("?")
             .to_string()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::QUATERNIONS;
+    use crate::state::STATE_BLOCKS;
+
+    #[test]
+    fn the_quaternion_starts_are_the_q_blocks() {
+        let q_blocks: Vec<(usize, usize)> = STATE_BLOCKS
+            .iter()
+            .filter(|b| b.name.starts_with("q_"))
+            .map(|b| (b.range.start, b.range.len()))
+            .collect();
+        assert_eq!(q_blocks, QUATERNIONS.map(|at| (at, 4)).to_vec());
     }
 }

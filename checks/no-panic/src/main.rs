@@ -1,0 +1,118 @@
+//! Each `#[no_panic]` function here fails the link unless the compiler proves
+//! that it cannot panic: the five generated functions, and one RK4 step of
+//! the generated model (`dfacs::integrate::rk4_step` on `RelativePath`,
+//! quaternion renormalisation included). Built by `.ci/run`; running it
+//! evaluates each once on the nominal state and prints a checksum.
+
+use std::hint::black_box;
+
+use dfacs::integrate::rk4_step;
+use dfacs::params::Params;
+use dfacs::relative::{ConstantInputs, RelativePath};
+use dfacs::state::State;
+use dfacs_generated::{
+    self as generated, NP, NU, NW, NX, jac_u::JAC_U_NNZ, jac_w::JAC_W_NNZ, jac_x::JAC_X_NNZ,
+};
+use no_panic::no_panic;
+
+#[no_panic]
+fn rhs(t: f64, x: &[f64; NX], u: &[f64; NU], w: &[f64; NW], p: &[f64; NP], xdot: &mut [f64; NX]) {
+    generated::rhs(t, x, u, w, p, xdot);
+}
+
+#[no_panic]
+fn jac_x(
+    t: f64,
+    x: &[f64; NX],
+    u: &[f64; NU],
+    w: &[f64; NW],
+    p: &[f64; NP],
+    j: &mut [f64; JAC_X_NNZ],
+) {
+    generated::jac_x(t, x, u, w, p, j);
+}
+
+#[no_panic]
+fn jac_u(
+    t: f64,
+    x: &[f64; NX],
+    u: &[f64; NU],
+    w: &[f64; NW],
+    p: &[f64; NP],
+    j: &mut [f64; JAC_U_NNZ],
+) {
+    generated::jac_u(t, x, u, w, p, j);
+}
+
+#[no_panic]
+fn jac_w(
+    t: f64,
+    x: &[f64; NX],
+    u: &[f64; NU],
+    w: &[f64; NW],
+    p: &[f64; NP],
+    j: &mut [f64; JAC_W_NNZ],
+) {
+    generated::jac_w(t, x, u, w, p, j);
+}
+
+#[allow(clippy::too_many_arguments)]
+#[no_panic]
+fn rhs_and_jacobians(
+    t: f64,
+    x: &[f64; NX],
+    u: &[f64; NU],
+    w: &[f64; NW],
+    p: &[f64; NP],
+    xdot: &mut [f64; NX],
+    jx: &mut [f64; JAC_X_NNZ],
+    ju: &mut [f64; JAC_U_NNZ],
+    jw: &mut [f64; JAC_W_NNZ],
+) {
+    generated::rhs_and_jacobians(t, x, u, w, p, xdot, jx, ju, jw);
+}
+
+#[no_panic]
+fn rk4_step_generated(
+    system: &mut RelativePath<ConstantInputs>,
+    t: f64,
+    x: &[f64; NX],
+    dt: f64,
+) -> [f64; NX] {
+    rk4_step(system, t, x, dt)
+}
+
+#[cfg(feature = "canary")]
+#[no_panic]
+fn canary(x: &[f64], i: usize) -> f64 {
+    x[i]
+}
+
+fn main() {
+    let params = Params::taiji();
+    let p = black_box(params.to_flat());
+    let x = black_box(State::nominal(&params).to_array());
+    let (u, w) = (black_box([1e-6; NU]), black_box([1e-7; NW]));
+    let t = black_box(1e5);
+    let mut xdot = [0.0; NX];
+    let mut jx = [0.0; JAC_X_NNZ];
+    let mut ju = [0.0; JAC_U_NNZ];
+    let mut jw = [0.0; JAC_W_NNZ];
+    rhs(t, &x, &u, &w, &p, &mut xdot);
+    jac_x(t, &x, &u, &w, &p, &mut jx);
+    jac_u(t, &x, &u, &w, &p, &mut ju);
+    jac_w(t, &x, &u, &w, &p, &mut jw);
+    rhs_and_jacobians(t, &x, &u, &w, &p, &mut xdot, &mut jx, &mut ju, &mut jw);
+    let mut system = RelativePath::new(&params, ConstantInputs { u, w });
+    let x1 = rk4_step_generated(&mut system, t, &x, black_box(0.1));
+    #[cfg(feature = "canary")]
+    println!("{}", canary(&x, black_box(43)));
+    let sum: f64 = xdot
+        .iter()
+        .chain(&jx)
+        .chain(&ju)
+        .chain(&jw)
+        .chain(&x1)
+        .sum();
+    println!("no-panic check: all functions evaluated, checksum {sum:e}");
+}
