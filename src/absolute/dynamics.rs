@@ -75,7 +75,6 @@ pub fn derivative<T: Real>(t: T, abs: &[T; NX], p: &Params, inputs: &mut impl In
     for (i, l) in loads.assemblies.iter().enumerate() {
         let at = slot::TM[i];
         let joint = Joint::of(abs, i, p);
-        let t_so = joint.t_os.transpose();
         let t_mo = quat_to_matrix(&vec4(&rel, at + 6));
         let w_mi = vec3(abs, at + 10);
 
@@ -87,8 +86,7 @@ pub fn derivative<T: Real>(t: T, abs: &[T; NX], p: &Params, inputs: &mut impl In
         // OA about its pivot axis (section 6.2).
         let j_oa = lift_matrix::<T>(&p.assemblies[i].j_oa);
         let w_oi = joint.w_oi(&w_si);
-        let w_g = e3 * joint.dzeta;
-        let c = t_so * dw_si - w_g.cross(&(t_so * w_si));
+        let c = joint.carried_acceleration(&w_si, &dw_si);
         let ddzeta =
             (T::from_f64(l.tau_oa) - e3.dot(&w_oi.cross(&(j_oa * w_oi))) - e3.dot(&(j_oa * c)))
                 / j_oa[(2, 2)];
@@ -105,4 +103,68 @@ pub fn derivative<T: Real>(t: T, abs: &[T; NX], p: &Params, inputs: &mut impl In
         dx[slot::OA[i] + 1] = ddzeta;
     }
     dx
+}
+
+impl<T: Real> Joint<T> {
+    /// `T_S^O dw_SI - w_g x T_S^O w_SI`: the OA's angular acceleration
+    /// (ORF) apart from `ddzeta e3`, carried by the spacecraft.
+    fn carried_acceleration(&self, w_si: &Vector3<T>, dw_si: &Vector3<T>) -> Vector3<T> {
+        let t_so = self.t_os.transpose();
+        let w_g = Vector3::new(T::zero(), T::zero(), self.dzeta);
+        t_so * dw_si - w_g.cross(&(t_so * w_si))
+    }
+}
+
+/// Total momenta (IRF) of an absolute state: spacecraft (its mass includes
+/// the OAs), test masses and the OAs' spin about their own centres.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Momenta<T: Real> {
+    /// `m_S v_S + m_M (v_M1 + v_M2)` [kg m/s].
+    pub linear: Vector3<T>,
+    /// About the Sun (the IRF origin): `sum m r x v` plus the spins
+    /// `T_S^I J_S w_SI`, `T_M^I J_M w_MI` and `T_O^I J_OA w_OI` [kg m^2/s].
+    pub angular: Vector3<T>,
+}
+
+/// The momenta of the absolute state `abs`.
+pub fn momenta<T: Real>(abs: &[T; NX], p: &Params) -> Momenta<T> {
+    let (m_s, m_m) = (T::from_f64(p.m_s), T::from_f64(p.m_m));
+    let (r_s, v_s) = (vec3(abs, slot::R_S), vec3(abs, slot::V_S));
+    let w_si = vec3(abs, slot::W_S);
+    let t_si = quat_to_matrix(&vec4(abs, slot::Q_S));
+    let mut linear = v_s * m_s;
+    let mut angular = r_s.cross(&v_s) * m_s + t_si * (lift_matrix::<T>(&p.j_s) * w_si);
+    for (i, &at) in slot::TM.iter().enumerate() {
+        let (r_m, v_m) = (vec3(abs, at), vec3(abs, at + 3));
+        let t_mi = quat_to_matrix(&vec4(abs, at + 6));
+        linear += v_m * m_m;
+        angular += r_m.cross(&v_m) * m_m + t_mi * (lift_matrix::<T>(&p.j_m) * vec3(abs, at + 10));
+        let joint = Joint::of(abs, i, p);
+        let j_oa = lift_matrix::<T>(&p.assemblies[i].j_oa);
+        angular += t_si * joint.t_os * (j_oa * joint.w_oi(&w_si));
+    }
+    Momenta { linear, angular }
+}
+
+/// What Assumption 3 (MODEL.md section 1) drops, summed over the OAs (IRF):
+/// the across-axis part of `J_OA dw_OI + w_OI x J_OA w_OI`, the torque the
+/// pivot exerts on the OA with no reaction on the spacecraft. With no
+/// external loads it is the rate of change of [`Momenta::angular`]; `dx` is
+/// [`derivative`] at `abs`.
+pub fn neglected_oa_torque<T: Real>(abs: &[T; NX], dx: &[T; NX], p: &Params) -> Vector3<T> {
+    let w_si = vec3(abs, slot::W_S);
+    let dw_si = vec3(dx, slot::W_S);
+    let t_si = quat_to_matrix(&vec4(abs, slot::Q_S));
+    let mut total = Vector3::zeros();
+    for i in 0..2 {
+        let joint = Joint::of(abs, i, p);
+        let j_oa = lift_matrix::<T>(&p.assemblies[i].j_oa);
+        let w_oi = joint.w_oi(&w_si);
+        let mut dw_oi = joint.carried_acceleration(&w_si, &dw_si);
+        dw_oi[2] += dx[slot::OA[i] + 1];
+        let mut load = j_oa * dw_oi + w_oi.cross(&(j_oa * w_oi));
+        load[2] = T::zero();
+        total += t_si * joint.t_os * load;
+    }
+    total
 }

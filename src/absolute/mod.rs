@@ -8,5 +8,5 @@ mod dynamics;
 mod frames;
 mod transform;
 
-pub use dynamics::{AbsolutePath, derivative};
+pub use dynamics::{AbsolutePath, Momenta, derivative, momenta, neglected_oa_torque};
 pub use transform::{to_absolute, to_relative};
