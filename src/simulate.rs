@@ -89,8 +89,8 @@ pub enum RunError {
     /// The integrator stopped: non-finite state, step-size collapse,
     /// interrupt, ...
     Integration(IntegrationError),
-    /// An input entry was NaN or infinite where f was evaluated (the
-    /// earliest such time), and the integrator then stopped with `then`.
+    /// An input entry was NaN or infinite in the last step, and the
+    /// integrator then stopped with `then`.
     NonFiniteInput {
         t: f64,
         /// The entry, `u.F_T.2` or `w.tau_D1`.
@@ -155,9 +155,10 @@ struct Plant<'a> {
     flat: [f64; NP],
     control: &'a mut ControlInput,
     disturbances: &'a dyn DisturbanceModel,
-    /// The earliest non-finite input seen: (t, entry, value, source). Only
-    /// reported if the run fails, since a rejected trial step or the
-    /// initial-step probe may see one that the run never reaches.
+    /// The non-finite input of the latest evaluation at a finite state, if
+    /// it had one. f is NaN there, so the integrator stops or rejects the
+    /// step; a later evaluation at a finite state (a smaller retry) clears
+    /// it, so a failing run reports the input that spoilt its last step.
     fault: Option<InputFault>,
     stop: &'a AtomicBool,
 }
