@@ -4,6 +4,11 @@
 //! quaternion renormalisation included). Built by `.ci/run`; running it
 //! evaluates each once on the nominal state and prints a checksum.
 
+// no-panic rejects every function of an unoptimised build: say so plainly
+// rather than with a link error for each function.
+#[cfg(debug_assertions)]
+compile_error!("build the no-panic check with --release (fat LTO, see Cargo.toml)");
+
 use std::hint::black_box;
 
 use dfacs::integrate::rk4_step;
