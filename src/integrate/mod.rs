@@ -14,7 +14,7 @@ mod rk4;
 use std::fmt;
 
 pub use adaptive::{Adaptive, Method, integrate_adaptive};
-pub use rk4::integrate_rk4;
+pub use rk4::{integrate_rk4, rk4_step};
 
 use crate::real::Real;
 
@@ -24,6 +24,11 @@ pub trait OdeSystem<T: Real, const N: usize> {
     fn derivative(&mut self, t: T, x: &[T; N]) -> [T; N];
     /// Brings an accepted state back onto its manifold (unit quaternions).
     fn project(&self, _x: &mut [T; N]) {}
+    /// Whether the run is to stop (an interrupt); asked after every
+    /// accepted step.
+    fn interrupted(&self) -> bool {
+        false
+    }
     /// The name of state entry `i`, for error messages.
     fn entry_name(&self, i: usize) -> String {
         format!("x[{i}]")
@@ -55,6 +60,8 @@ pub enum IntegrationError {
     },
     /// Too many rejected steps in a row; `entry` limited them.
     TooManyRejections { t: f64, count: u32, entry: String },
+    /// [`OdeSystem::interrupted`] asked to stop; `t` is the last accepted step.
+    Interrupted { t: f64 },
     /// The step budget was used up before the end time.
     TooManySteps { t: f64, steps: u64 },
     /// The settings cannot give a run (non-positive step, reversed span, ...).
@@ -81,6 +88,9 @@ impl fmt::Display for IntegrationError {
                     f,
                     "{count} rejected steps in a row at t = {t} s, limited by {entry}"
                 )
+            }
+            IntegrationError::Interrupted { t } => {
+                write!(f, "interrupted after the step to t = {t} s")
             }
             IntegrationError::TooManySteps { t, steps } => {
                 write!(f, "step budget of {steps} used up at t = {t} s")
@@ -109,19 +119,36 @@ fn check_finite<T: Real, const N: usize>(
     }
 }
 
+/// [`IntegrationError::Interrupted`] at `t` where the system asks to stop.
+fn check_interrupt<T: Real, const N: usize>(
+    system: &impl OdeSystem<T, N>,
+    t: T,
+) -> Result<(), IntegrationError> {
+    if system.interrupted() {
+        Err(IntegrationError::Interrupted { t: t.to_f64() })
+    } else {
+        Ok(())
+    }
+}
+
 /// `a > b`, false where either is NaN.
 fn is_after<T: Real>(a: T, b: T) -> bool {
     a.partial_cmp(&b) == Some(core::cmp::Ordering::Greater)
 }
 
 /// `x + h * sum_j a_j k_j` over the stages with non-zero coefficients, the
-/// sum taken in stage order. Stage-major loops over the entries, which
-/// vectorise.
-fn combine<T: Real, const N: usize>(x: &[T; N], h: T, terms: &[(T, &[T; N])]) -> [T; N] {
+/// sum taken in stage order, in stage-major loops over the entries (which
+/// vectorise). The terms are an array or an iterator, so that no step
+/// collects them into an allocation.
+fn combine<'k, T: Real, const N: usize>(
+    x: &[T; N],
+    h: T,
+    terms: impl IntoIterator<Item = (T, &'k [T; N])>,
+) -> [T; N] {
     let mut s = [T::zero(); N];
     for (a, k) in terms {
         for (s, k) in s.iter_mut().zip(k.iter()) {
-            *s += *a * *k;
+            *s += a * *k;
         }
     }
     core::array::from_fn(|i| x[i] + h * s[i])
