@@ -152,8 +152,8 @@ fn write_log(path: &Path, log: &ResidualLog) -> io::Result<()> {
     })
 }
 
-/// Writes the closed-loop files into `dir`; returns the spectra (`None`
-/// when the run is too short for one) and the summary lines.
+/// Writes the closed-loop files into `dir` (the spectra only when the run
+/// is long enough for one); returns the summary lines.
 pub fn write(
     dir: &Path,
     design: &Design,

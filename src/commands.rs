@@ -126,8 +126,8 @@ pub fn run_simulate(args: &SimulateArgs) -> Result<(), Failure> {
     };
     let mut noise = inputs.noise;
     let mut residual = ResidualLog::default();
-    let params = resolved.params.clone();
-    let mut log_sample = |s: &Sample<'_>| residual.record(s, &params);
+    let params = &resolved.params;
+    let mut log_sample = |s: &Sample<'_>| residual.record(s, params);
     let sim = Simulation {
         params: &resolved.params,
         x0: inputs.x0,

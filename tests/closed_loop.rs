@@ -146,8 +146,8 @@ fn the_closed_loop_day_stays_in_the_gaps_and_within_the_noise_budget() {
     };
     let mut noise = inputs.noise.expect("noise");
     let mut log = ResidualLog::default();
-    let params = resolved.params.clone();
-    let mut record = |x: &Sample<'_>| log.record(x, &params);
+    let params = &resolved.params;
+    let mut record = |x: &Sample<'_>| log.record(x, params);
     let outcome = simulate(
         Simulation {
             params: &resolved.params,

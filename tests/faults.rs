@@ -4,9 +4,12 @@
 //! created (refused before the run), and an interrupt (SIGINT), after which
 //! the folder is marked incomplete and no file looks whole.
 
+mod common;
+
+use common::{dfacs, path};
+
 use std::fs;
-use std::path::Path;
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use dfacs::inputs::{ControlLaw, DisturbanceModel, Disturbances};
@@ -16,17 +19,6 @@ use dfacs::scenario::default_atol;
 use dfacs::simulate::{ControlInput, Integrator, RunError, Simulation, simulate};
 use dfacs::state::{NU, NW, NX, STATE_BLOCKS, State};
 use serde_json::Value;
-
-fn dfacs(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_dfacs"))
-        .args(args)
-        .output()
-        .expect("dfacs runs")
-}
-
-fn path(p: &Path) -> &str {
-    p.to_str().expect("UTF-8 path")
-}
 
 /// A thrust whose second component turns NaN from t = 2 s on.
 struct NanAfter2s;

@@ -3,19 +3,15 @@
 //! refused by `dfacs simulate` with exit status 2 and a message that names
 //! the line or the field and the rule, never a panic.
 
+mod common;
+
+use common::dfacs;
+
 use std::path::Path;
-use std::process::{Command, Output};
 
 use dfacs::params::Params;
 use dfacs::scenario::{DisturbanceSpec, MethodName, Scenario, TAIJI_DEFAULT_TOML};
 use dfacs::state::State;
-
-fn dfacs(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_dfacs"))
-        .args(args)
-        .output()
-        .expect("dfacs runs")
-}
 
 #[test]
 fn print_default_parses_back_to_the_embedded_default() {

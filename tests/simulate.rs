@@ -3,10 +3,14 @@
 //! pressure has its closed form and direction, a free test mass follows f,
 //! a test mass leaving its gap is reported, and a failed run is marked.
 
+mod common;
+
+use common::{dfacs, path};
+
 use std::cell::RefCell;
 use std::fs;
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Command;
 use std::rc::Rc;
 
 use dfacs::absolute::to_absolute;
@@ -21,17 +25,6 @@ use dfacs::simulate::{ControlInput, Integrator, Simulation, output_times, simula
 use dfacs::state::{NU, NW, NX, State};
 use nalgebra::{Matrix3, Quaternion, Vector3};
 use serde_json::Value;
-
-fn dfacs(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_dfacs"))
-        .args(args)
-        .output()
-        .expect("dfacs runs")
-}
-
-fn path(p: &Path) -> &str {
-    p.to_str().expect("UTF-8 path")
-}
 
 /// The CSV's header and rows.
 fn read_csv(file: &Path) -> (Vec<String>, Vec<Vec<f64>>) {

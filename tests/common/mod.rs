@@ -190,3 +190,16 @@ pub fn python(script: &str, input: &str) -> Vec<u8> {
     );
     out.stdout
 }
+
+/// Runs the `dfacs` program with `args` and collects its output.
+pub fn dfacs(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_dfacs"))
+        .args(args)
+        .output()
+        .expect("dfacs runs")
+}
+
+/// A path as the UTF-8 argument the program takes.
+pub fn path(p: &std::path::Path) -> &str {
+    p.to_str().expect("UTF-8 path")
+}
