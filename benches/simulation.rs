@@ -1,5 +1,5 @@
 //! Simulation throughput of the generated model on the validation scenario
-//! (MODEL.md section 9): case 1 (RK4, 1000 s steps, 1 year) and a 1-day
+//! (docs/model.md section 9): case 1 (RK4, 1000 s steps, 1 year) and a 1-day
 //! Dormand-Prince 5(4) run at rtol 1e-12 (validation case 5's settings).
 //! Prints the median time of a few repeats (the thread's CPU time,
 //! `common::thread_cpu_time`, and the wall time), the RHS evaluations, the

@@ -1,4 +1,5 @@
-"""Regenerates the model: derives f and its exact Jacobians, writes generated/ir/, runs codegen;
+"""Regenerates the model: writes the layout and derives f and its exact Jacobians into
+generated/ir/, then runs codegen, which emits generated/layout/ and generated/model/;
 also writes CasADi's own C for the same functions into bench/casadi-c/c/ (benchmarks only).
 
 Usage: python3 derive/generate.py
@@ -16,7 +17,7 @@ import casadi as ca
 
 import ir_export
 import model
-from layout import CONTROL, DISTURBANCE, PARAMS, STATE, TIME
+from layout import ASSEMBLIES, CONTROL, DEFAULTS_NAME, DISTURBANCE, INPUTS, PARAMS, STATE
 
 DERIVE_DIR = Path(__file__).resolve().parent
 ROOT = DERIVE_DIR.parent
@@ -47,13 +48,13 @@ def functions(prefix=""):
 
     return [
         (function("rhs", [("xdot", xdot)]),
-         "The right-hand side xdot = f(t, x, u, w, p) of the relative DFACS dynamics (MODEL.md section 6)."),
+         "The right-hand side xdot = f(t, x, u, w, p) of the relative DFACS dynamics (docs/model.md section 6)."),
         (function("jac_x", [("jac_x", jac["jac_x"])]),
-         "The exact Jacobian df/dx (43 x 43) by CasADi's algorithmic differentiation."),
+         f"The exact Jacobian df/dx ({STATE.size} x {STATE.size}) by CasADi's algorithmic differentiation."),
         (function("jac_u", [("jac_u", jac["jac_u"])]),
-         "The exact Jacobian df/du (43 x 20) by CasADi's algorithmic differentiation."),
+         f"The exact Jacobian df/du ({STATE.size} x {CONTROL.size}) by CasADi's algorithmic differentiation."),
         (function("jac_w", [("jac_w", jac["jac_w"])]),
-         "The exact Jacobian df/dw (43 x 20) by CasADi's algorithmic differentiation."),
+         f"The exact Jacobian df/dw ({STATE.size} x {DISTURBANCE.size}) by CasADi's algorithmic differentiation."),
         (function("rhs_and_jacobians", [("xdot", xdot), *jac.items()]),
          "f and its three exact Jacobians in one pass, sharing common subexpressions."),
     ]
@@ -75,11 +76,14 @@ def main() -> int:
         print(f"error: CasADi {CASADI_VERSION} required (derive/requirements.txt), found {ca.__version__}", file=sys.stderr)
         return 1
     sha = ir_export.derive_sha256(DERIVE_DIR)
-    input_meta = [TIME.meta(), STATE.meta(), CONTROL.meta(), DISTURBANCE.meta(), PARAMS.meta()]
     shutil.rmtree(IR_DIR, ignore_errors=True)
     IR_DIR.mkdir(parents=True)
+    layout = ir_export.layout_ir(INPUTS, ASSEMBLIES, DEFAULTS_NAME, sha)
+    (IR_DIR / "layout.json").write_text(ir_export.dumps(layout))
+    sizes = ", ".join(f"{v['name']} {v['size']}" for v in layout["vectors"])
+    print(f"layout: {sizes}")
     for f, doc in functions():
-        ir = ir_export.to_ir(f, doc, input_meta, sha)
+        ir = ir_export.to_ir(f, doc, INPUTS, sha)
         (IR_DIR / f"{f.name()}.json").write_text(ir_export.dumps(ir))
         print(f"{f.name()}: {ir['n_work']} registers, {len(ir['instructions'])} instructions")
     write_casadi_c()

@@ -1,4 +1,5 @@
-"""Writes a CasADi SX Function as the dfacs IR (codegen/IR.md, format version 1)."""
+"""Writes the dfacs IR (codegen/IR.md, format version 2): the model's layout
+(`layout.json`) and each CasADi SX Function (`NAME.json`)."""
 
 import hashlib
 import json
@@ -7,7 +8,7 @@ from pathlib import Path
 
 import casadi as ca
 
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
 
 UNARY = {
     "OP_ASSIGN", "OP_NEG", "OP_SQ", "OP_TWICE", "OP_INV", "OP_SQRT", "OP_EXP",
@@ -66,18 +67,18 @@ def _sparsity(sp: ca.Sparsity) -> dict:
     return {"nrow": sp.size1(), "ncol": sp.size2(), "colind": list(sp.colind()), "row": list(sp.row())}
 
 
-def to_ir(f: ca.Function, doc: str, input_meta: list[dict], sha256: str) -> dict:
-    """The IR of f. input_meta gives, per input, its element names and blocks."""
-    if f.n_in() != len(input_meta):
-        raise ValueError("one metadata entry per input")
+def to_ir(f: ca.Function, doc: str, layouts: list, sha256: str) -> dict:
+    """The IR of f, whose inputs are the layouts, in order."""
+    if f.n_in() != len(layouts):
+        raise ValueError("one layout per input")
     inputs = []
-    for i, meta in enumerate(input_meta):
+    for i, layout in enumerate(layouts):
         sp = f.sparsity_in(i)
         if not sp.is_dense() or sp.size2() != 1:
             raise ValueError(f"input {f.name_in(i)} must be a dense column")
-        if len(meta["elements"]) != sp.size1():
-            raise ValueError(f"input {f.name_in(i)}: {len(meta['elements'])} names for {sp.size1()} entries")
-        inputs.append({"name": f.name_in(i), "size": sp.size1(), **meta})
+        if f.name_in(i) != layout.name or sp.size1() != layout.size:
+            raise ValueError(f"input {i} is {f.name_in(i)} of {sp.size1()}, its layout {layout.name} of {layout.size}")
+        inputs.append({"name": layout.name, "size": layout.size})
     outputs = [{"name": f.name_out(i), **_sparsity(f.sparsity_out(i))} for i in range(f.n_out())]
     instructions = _instructions(f)
     n_work = 1 + max((ins["out"] for ins in instructions if "out" in ins), default=-1)
@@ -98,6 +99,30 @@ def to_ir(f: ca.Function, doc: str, input_meta: list[dict], sha256: str) -> dict
     }
 
 
+def layout_ir(layouts: list, assemblies: int, defaults_name: str, sha256: str) -> dict:
+    """The IR of the model's layout: every input's elements and blocks, with
+    parameter defaults as exact bits beside their repr."""
+    vectors = []
+    for layout in layouts:
+        meta = layout.meta()
+        for block in meta["blocks"]:
+            param = block.get("param")
+            if param is not None:
+                values = param.pop("default")
+                param["default_bits"] = [_bits(v) for v in values]
+                param["default"] = [repr(v) for v in values]
+        vectors.append(meta)
+    return {
+        "format": "dfacs-layout",
+        "format_version": FORMAT_VERSION,
+        "casadi_version": ca.__version__,
+        "derive_sha256": sha256,
+        "assemblies": assemblies,
+        "defaults_name": defaults_name,
+        "vectors": vectors,
+    }
+
+
 def dumps(ir: dict) -> str:
     """Deterministic text: header keys one per line, one instruction per line."""
     compact = {"separators": (",", ":"), "ensure_ascii": True}
@@ -109,10 +134,20 @@ def dumps(ir: dict) -> str:
         elif key in ("inputs", "outputs"):
             body = ",\n".join("  " + json.dumps(item, **compact) for item in value)
             lines.append(f'"{key}":[\n{body}\n],')
+        elif key == "vectors":
+            lines.append(f'"{key}":[\n' + ",\n".join(_vector_lines(v, compact) for v in value) + "\n],")
         else:
             lines.append(f'"{key}":{json.dumps(value, **compact)},')
+    lines[-1] = lines[-1].rstrip(",")
     lines.append("}")
     return "\n".join(lines) + "\n"
+
+
+def _vector_lines(vector: dict, compact: dict) -> str:
+    """One layout vector: its keys on one line, then a block per line."""
+    head = {k: v for k, v in vector.items() if k != "blocks"}
+    blocks = ",\n".join("    " + json.dumps(b, **compact) for b in vector["blocks"])
+    return "  " + json.dumps(head, **compact)[:-1] + ',"blocks":[\n' + blocks + "\n  ]}"
 
 
 def function_options() -> dict:

@@ -1,14 +1,14 @@
-"""The relative DFACS dynamics of MODEL.md sections 2-6, built in CasADi SX.
+"""The relative DFACS dynamics of docs/model.md sections 2-6, built in CasADi SX.
 
 Each function below is one building block of the specification; `rhs`
-composes them. Section and equation numbers refer to MODEL.md.
+composes them. Section and equation numbers refer to docs/model.md.
 """
 
 import math
 
 import casadi as ca
 
-from layout import CONTROL, DISTURBANCE, PARAMS, STATE
+from layout import CONTROL, DISTURBANCE, PARAMS, STATE, View
 
 SQRT3 = math.sqrt(3.0)
 E3 = ca.DM([0.0, 0.0, 1.0])
@@ -63,32 +63,6 @@ def gravity_difference(mu_over_r3, d, r):
     return -mu_over_r3 / s32 * (d - f * r)
 
 
-# --- parameters --------------------------------------------------------------
-
-class Params:
-    """Named views into the flat parameter vector p (section 4)."""
-
-    def __init__(self, p):
-        scalar = lambda name: PARAMS.slice(p, name)[0]
-        matrix = lambda name: ca.reshape(PARAMS.slice(p, name), 3, 3).T  # row-major
-        self.mu, self.a, self.L = scalar("mu"), scalar("a"), scalar("L")
-        self.theta_L0, self.psi_0 = scalar("theta_L0"), scalar("psi_0")
-        self.m_S, self.J_S = scalar("m_S"), matrix("J_S")
-        self.m_M, self.J_M = scalar("m_M"), matrix("J_M")
-        self.assemblies = []
-        for i in (1, 2):
-            oa = f"oa{i}"
-            self.assemblies.append({
-                "b_S": PARAMS.slice(p, f"{oa}.b_S"),
-                "b_M": PARAMS.slice(p, f"{oa}.b_M"),
-                "gamma0": scalar(f"{oa}.gamma0"),
-                "J_OA": matrix(f"{oa}.J_OA"),
-                "k_p": scalar(f"{oa}.k_p"),
-                "c_p": scalar(f"{oa}.c_p"),
-                **{k: matrix(f"{oa}.{k}") for k in ("S_TT", "S_RT", "S_TR", "S_RR", "D_TT", "D_RR")},
-            })
-
-
 # --- frames (section 2) --------------------------------------------------------
 
 def formation_frame(t, prm):
@@ -112,17 +86,18 @@ def formation_frame(t, prm):
 
 # --- forces and torques (section 5) -------------------------------------------
 
-def assembly_loads(asm, r_m, v_m, q_m, w_m, zeta, dzeta, f_e, m_e, tau, f_dm, m_dm, tau_d_ext):
+def assembly_loads(asm, tm, joint, actuation, drive, external, external_oa):
     """Internal and external loads of one assembly, all in ORF_i."""
-    t_mo = quat_to_matrix(q_m)
-    theta = 2 * q_m[1:4] / ca.norm_2(q_m)
-    dtheta = ca.mtimes(t_mo, w_m)
-    f_c = ca.mtimes(asm["S_TT"], r_m) + ca.mtimes(asm["S_RT"], theta) + ca.mtimes(asm["D_TT"], v_m)
-    m_c = ca.mtimes(asm["S_TR"], r_m) + ca.mtimes(asm["S_RR"], theta) + ca.mtimes(asm["D_RR"], dtheta)
-    f_i, m_i = f_e + f_c, m_e + m_c
-    rho = asm["b_M"] + r_m
+    t_mo = quat_to_matrix(tm.q_m)
+    theta = 2 * tm.q_m[1:4] / ca.norm_2(tm.q_m)
+    dtheta = ca.mtimes(t_mo, tm.w_m)
+    f_c = ca.mtimes(asm.s_tt, tm.r_m) + ca.mtimes(asm.s_rt, theta) + ca.mtimes(asm.d_tt, tm.v_m)
+    m_c = ca.mtimes(asm.s_tr, tm.r_m) + ca.mtimes(asm.s_rr, theta) + ca.mtimes(asm.d_rr, dtheta)
+    f_i, m_i = actuation.f_e + f_c, actuation.m_e + m_c
+    rho = asm.b_m + tm.r_m
     tau_r = -(m_i + ca.cross(rho, f_i))
-    tau_drive = tau - asm["k_p"] * zeta - asm["c_p"] * dzeta
+    tau_drive = drive.tau - asm.k_p * joint.zeta - asm.c_p * joint.dzeta
+    f_dm, m_dm, tau_d_ext = external.f_dm, external.m_dm, external_oa.tau_d
     return {
         "T_MO": t_mo,
         "rho": rho,
@@ -143,7 +118,7 @@ def spacecraft_loads(f_t, m_t, f_ds, m_ds, assemblies):
         tau_r = loads["tau_R"]
         across_axis = tau_r - tau_r[2] * E3
         f_s = f_s - f_i_in_s
-        m_s = m_s + ca.cross(asm["b_S"], -f_i_in_s) + ca.mtimes(t_os, across_axis) - loads["tau_d"] * E3
+        m_s = m_s + ca.cross(asm.b_s, -f_i_in_s) + ca.mtimes(t_os, across_axis) - loads["tau_d"] * E3
     return f_s, m_s
 
 
@@ -157,39 +132,33 @@ def oa_acceleration(j_oa, tau_oa, w_oi, w_g, t_so, dw_si, w_si):
 
 
 def rhs(t, x, u, w, p):
-    """f(t, x, u, w, p) of MODEL.md section 6."""
-    prm = Params(p)
-    xs = lambda name: STATE.slice(x, name)
-    us = lambda name: CONTROL.slice(u, name)
-    ws = lambda name: DISTURBANCE.slice(w, name)
+    """f(t, x, u, w, p) of docs/model.md section 6."""
+    matrix = lambda entries: ca.reshape(entries, 3, 3).T  # row-major
+    prm = PARAMS.view(p, matrix)
+    xv, uv, wv = STATE.view(x, matrix), CONTROL.view(u, matrix), DISTURBANCE.view(w, matrix)
 
     n, t_cl, w_c, dw_c, r_o_in_c = formation_frame(t, prm)
-    r_s, v_s, q_s, w_s = xs("r_s"), xs("v_s"), xs("q_s"), xs("w_s")
+    r_s, v_s, q_s, w_s = xv.r_s, xv.v_s, xv.q_s, xv.w_s
     t_sc = quat_to_matrix(q_s)
     t_cs = t_sc.T
     w_si = w_s + ca.mtimes(t_cs, w_c)  # eq. 6
 
     # Per assembly: frames, rates and loads.
     per_asm = []
-    for i, asm in zip((1, 2), prm.assemblies):
-        r_m, v_m, q_m, w_m = xs(f"r_M{i}"), xs(f"v_M{i}"), xs(f"q_M{i}"), xs(f"w_M{i}")
-        zeta, dzeta = xs(f"zeta{i}")[0], xs(f"dzeta{i}")[0]
-        t_os = rot3(asm["gamma0"] + zeta)
-        loads = assembly_loads(
-            asm, r_m, v_m, q_m, w_m, zeta, dzeta,
-            us(f"F_E{i}"), us(f"M_E{i}"), us(f"tau_{i}")[0],
-            ws(f"F_DM{i}"), ws(f"M_DM{i}"), ws(f"tau_D{i}")[0],
-        )
+    for i, asm in enumerate(prm.assemblies):
+        tm, joint = xv.tm[i], xv.oa[i]
+        t_os = rot3(asm.gamma0 + joint.zeta)
+        loads = assembly_loads(asm, tm, joint, uv.tm[i], uv.oa[i], wv.tm[i], wv.oa[i])
         per_asm.append((asm, t_os, loads))
 
-    f_s, m_s = spacecraft_loads(us("F_T"), us("M_T"), ws("F_DS"), ws("M_DS"), per_asm)
+    f_s, m_s = spacecraft_loads(uv.f_t, uv.m_t, wv.f_ds, wv.m_ds, per_asm)
 
     # 1. Spacecraft angular acceleration.
-    dw_si = ca.mtimes(inv3(prm.J_S), m_s - ca.cross(w_si, ca.mtimes(prm.J_S, w_si)))
+    dw_si = ca.mtimes(inv3(prm.j_s), m_s - ca.cross(w_si, ca.mtimes(prm.j_s, w_si)))
 
     # 3. Spacecraft orbit (eq. 5), gravity difference in FRF components.
     a_s_grav = gravity_difference(n * n, r_s, r_o_in_c)
-    a_s_thrust = f_s / prm.m_S
+    a_s_thrust = f_s / prm.m_s
     dv_s = (a_s_grav + ca.mtimes(t_sc, a_s_thrust)
             - ca.cross(w_c, ca.cross(w_c, r_s)) - ca.cross(dw_c, r_s) - 2 * ca.cross(w_c, v_s))
 
@@ -203,35 +172,37 @@ def rhs(t, x, u, w, p):
     dist2 = ca.dot(r_sun_to_s_in_c, r_sun_to_s_in_c)
     mu_over_r3 = prm.mu / (dist2 * ca.sqrt(dist2))
 
-    out = {"r_s": v_s, "v_s": dv_s, "q_s": dq_s, "w_s": dw_s}
-    for i, (asm, t_os, loads) in zip((1, 2), per_asm):
-        r_m, v_m, q_m, w_m = xs(f"r_M{i}"), xs(f"v_M{i}"), xs(f"q_M{i}"), xs(f"w_M{i}")
-        dzeta = xs(f"dzeta{i}")[0]
+    rate = View()
+    rate.r_s, rate.v_s, rate.q_s, rate.w_s = v_s, dv_s, dq_s, dw_s
+    rate.tm, rate.oa = [], []
+    for i, (asm, t_os, loads) in enumerate(per_asm):
+        tm, dzeta = xv.tm[i], xv.oa[i].dzeta
         t_so = t_os.T
         t_mo, rho = loads["T_MO"], loads["rho"]
         t_om = t_mo.T
         w_g = dzeta * E3
         w_oi = w_g + ca.mtimes(t_so, w_si)  # eq. 13
-        w_mi = w_m + ca.mtimes(t_om, w_oi)  # eq. 17
+        w_mi = tm.w_m + ca.mtimes(t_om, w_oi)  # eq. 17
 
         # 2. Optical assembly.
-        ddzeta, dw_oi = oa_acceleration(asm["J_OA"], loads["tau_OA"], w_oi, w_g, t_so, dw_si, w_si)
+        ddzeta, dw_oi = oa_acceleration(asm.j_oa, loads["tau_OA"], w_oi, w_g, t_so, dw_si, w_si)
 
         # 5. TM orbit (eq. 12), gravity difference in ORF components.
-        b_s = asm["b_S"]
-        d_in_o = ca.mtimes(t_so, b_s) + rho
+        d_in_o = ca.mtimes(t_so, asm.b_s) + rho
         a_m_grav = gravity_difference(mu_over_r3, d_in_o, ca.mtimes(t_so, r_sun_to_s_in_s))
-        dv_m = (a_m_grav + loads["F_M"] / prm.m_M - ca.mtimes(t_so, a_s_thrust)
-                - ca.mtimes(t_so, ca.cross(dw_si, b_s) + ca.cross(w_si, ca.cross(w_si, b_s)))
-                - 2 * ca.cross(w_oi, v_m) - ca.cross(dw_oi, rho) - ca.cross(w_oi, ca.cross(w_oi, rho)))
+        dv_m = (a_m_grav + loads["F_M"] / prm.m_m - ca.mtimes(t_so, a_s_thrust)
+                - ca.mtimes(t_so, ca.cross(dw_si, asm.b_s)
+                            + ca.cross(w_si, ca.cross(w_si, asm.b_s)))
+                - 2 * ca.cross(w_oi, tm.v_m) - ca.cross(dw_oi, rho) - ca.cross(w_oi, ca.cross(w_oi, rho)))
 
         # 6. TM attitude (eqs. 15-16), with the w_g term the paper drops.
-        dw_m = (ca.mtimes(inv3(prm.J_M), ca.mtimes(t_om, loads["M_M"]) - ca.cross(w_mi, ca.mtimes(prm.J_M, w_mi)))
-                + ca.cross(w_m, ca.mtimes(t_om, w_oi)) - ca.mtimes(t_om, dw_oi))
+        dw_m = (ca.mtimes(inv3(prm.j_m), ca.mtimes(t_om, loads["M_M"]) - ca.cross(w_mi, ca.mtimes(prm.j_m, w_mi)))
+                + ca.cross(tm.w_m, ca.mtimes(t_om, w_oi)) - ca.mtimes(t_om, dw_oi))
 
-        out.update({
-            f"r_M{i}": v_m, f"v_M{i}": dv_m, f"q_M{i}": quat_rate(q_m, w_m), f"w_M{i}": dw_m,
-            f"zeta{i}": dzeta, f"dzeta{i}": ddzeta,
-        })
+        tm_rate, joint_rate = View(), View()
+        tm_rate.r_m, tm_rate.v_m, tm_rate.q_m, tm_rate.w_m = tm.v_m, dv_m, quat_rate(tm.q_m, tm.w_m), dw_m
+        joint_rate.zeta, joint_rate.dzeta = dzeta, ddzeta
+        rate.tm.append(tm_rate)
+        rate.oa.append(joint_rate)
 
-    return ca.vertcat(*[out[name] for name, _, _ in STATE.blocks])
+    return ca.vertcat(*STATE.pack(rate))

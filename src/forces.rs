@@ -1,4 +1,4 @@
-//! The force and torque model of MODEL.md section 5: the internal loads of
+//! The force and torque model of docs/model.md section 5: the internal loads of
 //! each assembly (coupling of eq. 21, electrostatic actuation, OA drive and
 //! flexure) and what the pivots pass on to the spacecraft. Both the
 //! reference (relative path) and the absolute path use it.

@@ -1,4 +1,4 @@
-//! Point-mass gravity and its differences without cancellation (MODEL.md
+//! Point-mass gravity and its differences without cancellation (docs/model.md
 //! section 6, Battin's f(q) form of Encke's method).
 
 use nalgebra::{RealField, Vector3};

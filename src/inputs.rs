@@ -1,5 +1,5 @@
 //! The force and torque inputs of a simulation: the control input u and the
-//! disturbance input w (MODEL.md section 4) as functions of time and of the
+//! disturbance input w (docs/model.md section 4) as functions of time and of the
 //! relative state, through two traits and their implementations.
 //!
 //! - [`ControlLaw`]: u from (t, x). [`ConstantControl`] and [`LinearFeedback`]
@@ -203,7 +203,7 @@ impl<L: ControlLaw> ZeroOrderHold<L> {
 }
 
 /// Solar radiation pressure at 1 AU, `P = Phi / c` with the solar constant
-/// Phi = 1361 W/m^2 [N/m^2] (PARAMETERS.md).
+/// Phi = 1361 W/m^2 [N/m^2] (docs/parameters.md).
 pub const SOLAR_PRESSURE_1AU: f64 = 4.54e-6;
 /// The astronomical unit (IAU 2012) [m].
 pub const ASTRONOMICAL_UNIT: f64 = 1.495978707e11;
@@ -223,7 +223,7 @@ pub struct SolarRadiationPressure {
 }
 
 /// The Sun-to-spacecraft vector `r_S^I` in SRF components at time t, from
-/// the relative state (MODEL.md sections 2-3): `r_S^I = r_O^I + T_C^I r_s`,
+/// the relative state (docs/model.md sections 2-3): `r_S^I = r_O^I + T_C^I r_s`,
 /// so in FRF components `T_L^C (a, 0, 0) + r_s`, then `T_C^S` from `q_s`.
 /// It never forms heliocentric inertial coordinates.
 pub fn sun_to_spacecraft<T: RealField + Copy>(

@@ -1,5 +1,5 @@
 //! DFACS dynamics of a heliocentric gravitational-wave detector spacecraft
-//! with two test masses (MODEL.md).
+//! with two test masses (docs/model.md).
 
 pub mod absolute;
 pub mod closed_loop;

@@ -1,8 +1,8 @@
-//! The nominal operating point (MODEL.md section 8) and f there, as a table.
+//! The nominal operating point (docs/model.md section 8) and f there, as a table.
 
 use std::fmt::Write;
 
-use dfacs_generated::names;
+use dfacs_layout::names;
 
 use crate::model::Model;
 use crate::params::Params;
@@ -16,7 +16,7 @@ pub fn table(params: &Params) -> String {
     // Writing to a String cannot fail.
     let _ = writeln!(
         out,
-        "Taiji operating point (MODEL.md section 8), t = 0, zero inputs: f is not zero there,\n\
+        "Taiji operating point (docs/model.md section 8), t = 0, zero inputs: f is not zero there,\n\
          since the CW-designed formation is not a solution of the two-body problem.\n"
     );
     let _ = writeln!(out, "{:<8} {:>24} {:>24}  unit of x", "state", "x", "xdot");

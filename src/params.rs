@@ -1,8 +1,7 @@
-//! Runtime parameters of the DFACS model (MODEL.md section 4), the Taiji
-//! default (PARAMETERS.md), validation, the flat layout shared with the
+//! Runtime parameters of the DFACS model (docs/model.md section 4), the Taiji
+//! default (docs/parameters.md), validation, the flat layout shared with the
 //! generated code, and partial JSON overrides.
 
-use core::f64::consts::PI;
 use core::fmt;
 
 use nalgebra::{Matrix3, Vector3};
@@ -54,7 +53,7 @@ pub struct Assembly {
     pub d_rr: Matrix3<f64>,
 }
 
-/// All runtime parameters. JSON names are MODEL.md's (`L`, `m_S`, `J_OA`, ...);
+/// All runtime parameters. JSON names are docs/model.md's (`L`, `m_S`, `J_OA`, ...);
 /// 3x3 matrices are three rows of three.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -125,97 +124,12 @@ fn from_rows(r: &[[f64; 3]; 3]) -> Matrix3<f64> {
     Matrix3::new(a, b, c, d, e, f, g, h, i)
 }
 
-fn diag(a: f64, b: f64, c: f64) -> Matrix3<f64> {
-    Matrix3::from_diagonal(&Vector3::new(a, b, c))
-}
-
-impl Assembly {
-    /// The Taiji default assembly with nominal OA angle `gamma0` and pivot
-    /// `b_s` (PARAMETERS.md, "The embedded default, exactly").
-    fn taiji(gamma0: f64, b_s: Vector3<f64>) -> Self {
-        // LPF: m_M = 1.96 kg, J_M = 6.912e-4 kg m^2 (scalar); the coupling
-        // matrices are the LPF pre-flight TM1 stiffnesses per unit mass or
-        // inertia (ltp_parameters.m, EOM_TM1_STIFF_*), scaled here:
-        // S_TT = m_M K_TT, S_RT = m_M K_RT, S_TR = J_M K_TR, S_RR = J_M K_RR.
-        let (m_m, j_m) = (1.96, 6.912e-4);
-        // LPF K_TT [s^-2], rows/columns x, y, z.
-        let k_tt = from_rows(&[
-            [1.935e-6, 1.2716e-7, 1.2716e-7],
-            [1.2716e-7, 2.8115e-6, 1.2716e-7],
-            [1.2716e-7, 1.2716e-7, 4.6759e-6],
-        ]);
-        // LPF K_RT [s^-2 m/rad], rows x, y, z; columns theta, eta, phi.
-        let k_rt = from_rows(&[
-            [4.0031e-10, 3.4003e-9, 2.4003e-9],
-            [3.4003e-9, 4.0031e-10, 1.4003e-9],
-            [2.4003e-9, 1.4003e-9, 4.0031e-10],
-        ]);
-        // LPF K_TR [s^-2 rad/m], rows theta, eta, phi; columns x, y, z.
-        let k_tr = from_rows(&[
-            [2.4572e-6, 1.0851e-5, 7.4482e-6],
-            [1.0851e-5, 2.4572e-6, 5.4682e-6],
-            [7.4642e-6, 5.4062e-6, 2.4572e-6],
-        ]);
-        // LPF K_RR [s^-2], rows/columns theta, eta, phi.
-        let k_rr = from_rows(&[
-            [5.456e-6, 5.6515e-8, 5.6515e-8],
-            [5.6515e-8, 5.3478e-6, 5.6515e-8],
-            [5.6515e-8, 5.6515e-8, 3.9735e-6],
-        ]);
-        Self {
-            b_s,
-            // assumed: housing 0.10 m from the pivot along the telescope.
-            b_m: Vector3::new(0.1, 0.0, 0.0),
-            gamma0,
-            // assumed: about 40 kg, 0.5 m long.
-            j_oa: diag(0.5, 3.3, 3.3),
-            // assumed flexure.
-            k_p: 0.01,
-            c_p: 0.0,
-            s_tt: k_tt * m_m,
-            s_rt: k_rt * m_m,
-            s_tr: k_tr * j_m,
-            s_rr: k_rr * j_m,
-            // Gas damping is negligible; models set it to zero.
-            d_tt: Matrix3::zeros(),
-            d_rr: Matrix3::zeros(),
-        }
-    }
-}
-
 impl Params {
-    /// The embedded Taiji default (PARAMETERS.md, "The embedded default,
-    /// exactly"), spacecraft 1.
+    /// The embedded Taiji default (docs/parameters.md), spacecraft 1: the
+    /// defaults declared with their sources beside the layout in
+    /// `derive/layout.py`.
     pub fn taiji() -> Self {
-        // assumed: pivots 0.10 m from the CoM along the nominal telescope
-        // directions (+-30 deg). These literals are the binary64 values of
-        // 0.1 cos(pi/6) and +-0.1 sin(pi/6), spelt out so they do not depend
-        // on the platform's cos/sin.
-        let (bx, by) = (0.08660254037844388, 0.049999999999999996);
-        Self {
-            // DE-series GM_sun.
-            mu: 1.32712440018e20,
-            // IAU 2012 astronomical unit.
-            a: 1.495978707e11,
-            // Taiji arm length.
-            arm_length: 3.0e9,
-            // Formation phase and in-plane phase at t = 0 (MODEL.md section 8).
-            theta_l0: 0.0,
-            psi_0: 0.0,
-            // LPF spacecraft mass and inertia.
-            m_s: 422.7,
-            j_s: diag(202.5, 209.7, 191.7),
-            // LPF 46 mm Au-Pt cube; J_M = m s^2 / 6.
-            m_m: 1.96,
-            j_m: diag(6.912e-4, 6.912e-4, 6.912e-4),
-            // LISA instrument convention: gamma_10 = +30 deg, gamma_20 = -30 deg,
-            // as fl(fl(pi)/6), one ulp below the correctly rounded FRAC_PI_6
-            // (the value the test vectors use).
-            assemblies: [
-                Assembly::taiji(PI / 6.0, Vector3::new(bx, by, 0.0)),
-                Assembly::taiji(-PI / 6.0, Vector3::new(bx, -by, 0.0)),
-            ],
-        }
+        Self::from_flat(&dfacs_layout::params::TAIJI)
     }
 
     /// Mean motion of the virtual centre, `n = sqrt(mu/a^3)` [rad/s].
@@ -599,7 +513,7 @@ impl ParamsOverride {
 
 /// Names of the flat parameters, in [`Params::to_flat`] order: the
 /// generated crate's, which take them from the derivation's layout.
-pub const PARAM_NAMES: [&str; NP] = dfacs_generated::names::P;
+pub const PARAM_NAMES: [&str; NP] = dfacs_layout::names::P;
 
 #[cfg(test)]
 mod tests {
@@ -647,7 +561,7 @@ mod tests {
         let p = Params::taiji();
         assert_eq!(p.validate(), Ok(()));
         let [a1, a2] = &p.assemblies;
-        let g = PI / 6.0;
+        let g = core::f64::consts::PI / 6.0;
         let ulp = f64::EPSILON * 0.1;
         assert!((a1.b_s.x - 0.1 * g.cos()).abs() <= ulp);
         assert!((a1.b_s.y - 0.1 * g.sin()).abs() <= ulp);

@@ -129,7 +129,7 @@ fn figures(history: &History, params: &Params) -> Vec<Figure> {
     let n = params.n();
     // Inertial: the virtual centre on its circle, `T_L^I (a, 0, 0)` and
     // `T_L^I (0, n a, 0)` with `T_L^I = R3(theta_L0 + n t)`; the spacecraft
-    // from the relative state (MODEL.md section 7), shown from the centre
+    // from the relative state (docs/model.md section 7), shown from the centre
     // so that the formation's geometry reads at a glance.
     let (mut r_o, mut v_o, mut r_so, mut v_so, mut q_si, mut w_si) =
         (vec![], vec![], vec![], vec![], vec![], vec![]);

@@ -1,9 +1,9 @@
 //! The hand-written reference model: the relative right-hand side
-//! `dx/dt = f(t, x, u, w, p)` of MODEL.md sections 5-6, generic over the
+//! `dx/dt = f(t, x, u, w, p)` of docs/model.md sections 5-6, generic over the
 //! scalar so that it runs on `f64` and on dual numbers (see `jacobian`).
 //!
 //! Readability comes first; this is the yardstick the generated model is
-//! tested against. Notation follows MODEL.md: `t_ab` is `T_A^B`, frames
+//! tested against. Notation follows docs/model.md: `t_ab` is `T_A^B`, frames
 //! I (inertial), L (LVLH), C (FRF), S (SRF), O (ORF_i), M (MRF_i); `w_xi`
 //! is the rate of X relative to I in X components.
 
@@ -15,7 +15,7 @@ use crate::params::Params;
 use crate::rotation::{formation_plane, quaternion_rate, r3, rotation_matrix};
 use crate::state::{Control, Disturbance, Joint, NU, NW, NX, State, TestMass};
 
-/// `f(t, x, u, w, p)` on flat vectors (MODEL.md section 4 layout).
+/// `f(t, x, u, w, p)` on flat vectors (docs/model.md section 4 layout).
 pub fn rhs<T: RealField + Copy>(
     t: T,
     x: &SVector<T, NX>,

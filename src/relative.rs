@@ -25,14 +25,11 @@ impl Inputs for ConstantInputs {
     }
 }
 
-/// Where the quaternion blocks start: constants, so that the optimiser
-/// drops the bounds checks (a search of the block table by name kept them,
-/// and with them a panic path in every integrator step; `checks/no-panic`).
-const QUATERNIONS: [usize; 3] = [
-    generated::index::x::Q_S,
-    generated::index::x::Q_M1,
-    generated::index::x::Q_M2,
-];
+/// Where the quaternion blocks start: generated constants, so that the
+/// optimiser drops the bounds checks (a search of the block table by name
+/// kept them, and with them a panic path in every integrator step;
+/// `checks/no-panic`).
+const QUATERNIONS: [usize; 3] = dfacs_layout::blocks::X_QUATERNIONS;
 
 /// Renormalises the quaternion blocks of a 43-entry state in place.
 pub fn normalize_quaternions<T: crate::real::Real>(x: &mut [T; NX]) {
@@ -71,7 +68,7 @@ impl<I: Inputs> OdeSystem<f64, NX> for RelativePath<I> {
     }
 
     fn entry_name(&self, i: usize) -> String {
-        generated::names::X
+        dfacs_layout::names::X
             .get(i)
             .copied()
             .unwrap_or("?")

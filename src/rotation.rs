@@ -1,4 +1,4 @@
-//! Rotations and quaternion kinematics (MODEL.md section 2), generic over
+//! Rotations and quaternion kinematics (docs/model.md section 2), generic over
 //! the scalar. `T_B^A` maps B components to A components.
 
 use nalgebra::{Matrix3, Quaternion, RealField, Vector3};

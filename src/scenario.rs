@@ -14,7 +14,7 @@ use core::fmt;
 use core::marker::PhantomData;
 use core::ops::Range;
 
-use dfacs_generated::blocks::{self, Block};
+use dfacs_layout::blocks::{self, Block};
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
 use serde::ser::{SerializeMap, Serializer};
@@ -80,7 +80,7 @@ pub struct Scenario {
 }
 
 /// Offsets of the initial state from the nominal operating point
-/// (MODEL.md section 8), in the state's frames and units. Attitudes take a
+/// (docs/model.md section 8), in the state's frames and units. Attitudes take a
 /// rotation vector `dtheta_*` [rad] or a unit quaternion `dq_*`, applied in
 /// the body frame after the nominal attitude (`q = q_nominal (x) dq`).
 #[derive(Clone, Debug, Default, PartialEq, Deserialize, Serialize)]
@@ -252,7 +252,7 @@ pub struct Housing {
 }
 
 impl Default for Housing {
-    /// LPF: 4.0 mm along x; 2.9 mm, the smaller of the y/z values (PARAMETERS.md).
+    /// LPF: 4.0 mm along x; 2.9 mm, the smaller of the y/z values (docs/parameters.md).
     fn default() -> Self {
         Housing {
             gap: [4.0e-3, 2.9e-3, 2.9e-3],
@@ -492,7 +492,7 @@ pub struct Resolved {
     pub params: Params,
     /// The offsets as given.
     pub initial: Initial,
-    /// The initial state x(0) (layout of MODEL.md section 4).
+    /// The initial state x(0) (layout of docs/model.md section 4).
     pub x0: Vec<f64>,
     /// The integrator with every default filled in.
     pub integrator: IntegratorSpec,

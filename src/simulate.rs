@@ -244,9 +244,9 @@ impl OdeSystem<f64, NX> for Plant<'_> {
         // Inputs of a finite state only: a spoilt stage state is the
         // integrator's to report.
         if x.iter().all(|v| v.is_finite()) {
-            self.fault =
-                non_finite_input(t, &u, "u", &generated::names::U, "control law").or_else(|| {
-                    non_finite_input(t, &w, "w", &generated::names::W, "disturbance models")
+            self.fault = non_finite_input(t, &u, "u", &dfacs_layout::names::U, "control law")
+                .or_else(|| {
+                    non_finite_input(t, &w, "w", &dfacs_layout::names::W, "disturbance models")
                 });
             if self.fault.is_some() {
                 return [f64::NAN; NX];
@@ -266,7 +266,7 @@ impl OdeSystem<f64, NX> for Plant<'_> {
     }
 
     fn entry_name(&self, i: usize) -> String {
-        generated::names::X
+        dfacs_layout::names::X
             .get(i)
             .map_or(format!("x[{i}]"), |n| (*n).to_owned())
     }

@@ -1,5 +1,5 @@
 //! Typed state, control and disturbance of the DFACS model and their flat
-//! layouts (MODEL.md section 4).
+//! layouts (docs/model.md section 4).
 //!
 //! The structs are generic over the scalar so that the reference model runs
 //! on `f64` and on dual numbers alike; `State` alone means `State<f64>`.
@@ -22,7 +22,7 @@ pub const NW: usize = 20;
 /// A named block of the flat state vector.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Block {
-    /// Name as in MODEL.md section 4 (`r_s`, `q_M1`, `dzeta2`, ...).
+    /// Name as in docs/model.md section 4 (`r_s`, `q_M1`, `dzeta2`, ...).
     pub name: &'static str,
     /// Indices of the block in x.
     pub range: Range<usize>,
@@ -134,7 +134,7 @@ pub struct State<T: Scalar = f64> {
 }
 
 impl<T: Scalar> State<T> {
-    /// Unpacks the flat layout of MODEL.md section 4.
+    /// Unpacks the flat layout of docs/model.md section 4.
     pub fn from_vector(x: &SVector<T, NX>) -> Self {
         let tm = TM_BASE.map(|b| TestMass {
             r: vec3(x, b),
@@ -156,7 +156,7 @@ impl<T: Scalar> State<T> {
         }
     }
 
-    /// Packs into the flat layout of MODEL.md section 4.
+    /// Packs into the flat layout of docs/model.md section 4.
     pub fn to_vector(&self) -> SVector<T, NX> {
         let mut x = SVector::from_element(self.r_s.x.clone());
         put_vec3(&mut x, 0, &self.r_s);
@@ -177,17 +177,17 @@ impl<T: Scalar> State<T> {
 }
 
 impl State<f64> {
-    /// From the flat array (MODEL.md section 4 layout).
+    /// From the flat array (docs/model.md section 4 layout).
     pub fn from_array(x: &[f64; NX]) -> Self {
         Self::from_vector(&SVector::from(*x))
     }
 
-    /// To the flat array (MODEL.md section 4 layout).
+    /// To the flat array (docs/model.md section 4 layout).
     pub fn to_array(&self) -> [f64; NX] {
         self.to_vector().into()
     }
 
-    /// The nominal operating point of spacecraft 1 (MODEL.md section 8):
+    /// The nominal operating point of spacecraft 1 (docs/model.md section 8):
     /// `r_s = (L/sqrt(3), 0, 0)`, `q_s = (0, 0, 1, 0)`, test masses centred
     /// and aligned, everything else zero.
     pub fn nominal(p: &Params) -> Self {

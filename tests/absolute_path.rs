@@ -5,9 +5,9 @@
 
 mod common;
 
-use common::block_scaled_errors;
 use common::dual::Dual;
 use common::random::{Regime, points};
+use common::{block_scaled_errors, round_trip_error};
 use dfacs::absolute::{derivative, to_absolute, to_relative};
 use dfacs::double_double::DoubleDouble;
 use dfacs::model::Model;
@@ -61,34 +61,22 @@ fn print_residuals(label: &str, worst: &[(f64, usize); 16]) {
     }
 }
 
-/// Per block, the largest |a - b| over the largest |b| in the block, in `T`.
-fn block_relative_errors<T: Real>(a: &[T; NX], b: &[T; NX]) -> [f64; 16] {
-    STATE_BLOCKS.clone().map(|block| {
-        let r = block.range;
-        let scale = r.clone().map(|i| b[i].to_f64().abs()).fold(0.0, f64::max);
-        let diff = r.map(|i| (a[i] - b[i]).to_f64().abs()).fold(0.0, f64::max);
-        if scale > 0.0 { diff / scale } else { diff }
-    })
-}
-
 #[test]
 fn round_trip_in_double_double_is_exact_to_its_precision() {
-    // Relative to absolute to relative: every block back to about 1e-30 of
-    // its size, the TM offsets included (their absolute positions carry
-    // 1.5e11 m, which double-double resolves to ~1e-21 m).
-    let mut worst = [0.0_f64; 16];
+    // Relative to absolute to relative: every block back to within
+    // double-double's resolution of what it passes through (the TM offsets
+    // carry heliocentric positions of 1.5e11 m, resolved to ~1e-21 m).
     for pt in points(0x0002, 40) {
         let t = DoubleDouble::from_f64(pt.t);
         let x = pt.x.map(DoubleDouble::from_f64);
-        let back = to_relative(t, &to_absolute(t, &x, &pt.params), &pt.params);
-        for (w, e) in worst.iter_mut().zip(block_relative_errors(&back, &x)) {
-            *w = w.max(e);
-        }
-    }
-    for (b, e) in STATE_BLOCKS.iter().zip(&worst) {
-        println!("round trip {:<7} {e:.2e}", b.name);
-        // r_M: 1e-21 m of resolution against offsets of 1e-6 m and more.
-        assert!(*e < 1e-14, "{}: {e:e}", b.name);
+        let abs = to_absolute(t, &x, &pt.params);
+        let back = to_relative(t, &abs, &pt.params);
+        let (e, block) = round_trip_error(&back, &x, &abs, &x);
+        assert!(
+            e <= 1.0,
+            "{block}: {e:e} of its bound ({:?} point)",
+            pt.regime
+        );
     }
 }
 

@@ -22,7 +22,7 @@ fn layouts_match_the_runtime_crate() {
     assert_eq!(generated::NX, NX);
     assert_eq!(generated::NU, NU);
     assert_eq!(generated::NW, NW);
-    let blocks: Vec<_> = generated::blocks::X
+    let blocks: Vec<_> = dfacs_layout::blocks::X
         .iter()
         .map(|b| (b.name, b.start..b.start + b.len, b.unit))
         .collect();

@@ -74,7 +74,7 @@ fn cross(v: &Vector3<f64>) -> Matrix3<f64> {
     v.cross_matrix()
 }
 
-/// `P = [e_a e_b e_a x e_b]` of MODEL.md section 2, by its columns.
+/// `P = [e_a e_b e_a x e_b]` of docs/model.md section 2, by its columns.
 fn formation_plane() -> Matrix3<f64> {
     let h = 3f64.sqrt() / 2.0;
     Matrix3::from_columns(&[
@@ -89,7 +89,7 @@ fn r3(g: f64) -> Matrix3<f64> {
 }
 
 /// The formation frame at time t: `T_L^C`, `w_C` and `dw_C` in C components
-/// (MODEL.md eqs. 3, 4).
+/// (docs/model.md eqs. 3, 4).
 fn frame(p: &Params, t: f64) -> (Matrix3<f64>, Vector3<f64>, Vector3<f64>) {
     let n = p.n();
     let t_lc = (formation_plane() * r3(p.psi_0 + n * t)).transpose();
@@ -106,7 +106,7 @@ fn tidal_tensor(p: &Params, t: f64, r_s: &Vector3<f64>) -> Matrix3<f64> {
     (3.0 * e * e.transpose() - Matrix3::identity()) * (p.mu / r.norm().powi(3))
 }
 
-/// The relative orbit linearised by hand (MODEL.md section 6.3 with the
+/// The relative orbit linearised by hand (docs/model.md section 6.3 with the
 /// spacecraft free): `dv = (G - W^2 - dW) dr - 2 W dv`.
 fn orbit_matrix(p: &Params, t: f64, r_s: &Vector3<f64>) -> Matrix6<f64> {
     let (_, w_c, dw_c) = frame(p, t);
@@ -202,7 +202,7 @@ fn orbital_modes_at_the_nominal_point_follow_the_tidal_tensor_there() {
 ///   d(dth)/dt = -W dth + y
 ///   dy/dt     = (-[dw0 x] + J^-1 K_gg) dth + J^-1 N y
 /// with J the composite inertia about the composite centre of mass (the OA
-/// adds only its axial inertia, MODEL.md section 1), N the linearised
+/// adds only its axial inertia, docs/model.md section 1), N the linearised
 /// gyroscopic torque (the OA's only along its axis, section 6.2) and K_gg
 /// the test masses' gravity-gradient torque. The six eigenvalues are
 /// multiples of n set by the inertia ratios.

@@ -1,9 +1,9 @@
-//! Conservation in the absolute path (MODEL.md section 7) with no external
+//! Conservation in the absolute path (docs/model.md section 7) with no external
 //! loads: gravity off (mu = 0), no thrust, no disturbances, only the
 //! internal actuation (electrostatic F_E, M_E and the OA drive tau) and
 //! the couplings. Then the total linear momentum is constant, and the
 //! angular momentum about the Sun changes only by the integral of the OA
-//! term that Assumption 3 drops (MODEL.md section 1), each up to the
+//! term that Assumption 3 drops (docs/model.md section 1), each up to the
 //! integrator's tolerance and the rounding of the f64 loads; both bounds
 //! are derived below, not fitted.
 

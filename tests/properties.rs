@@ -7,11 +7,11 @@
 mod common;
 
 use common::random::{Point, points};
+use common::round_trip_error;
 use dfacs::absolute::{to_absolute, to_relative};
 use dfacs::double_double::DoubleDouble;
 use dfacs::integrate::{Adaptive, Method, integrate_adaptive, integrate_rk4};
 use dfacs::model::Model;
-use dfacs::real::Real;
 use dfacs::reference;
 use dfacs::relative::{ConstantInputs, RelativePath};
 use dfacs::scenario::default_atol;
@@ -23,22 +23,6 @@ use proptest::prelude::*;
 /// The point of `seed`: realistic for even seeds, exaggerated for odd ones.
 fn point(seed: u64) -> Point {
     points(seed / 2, 2).swap_remove((seed % 2) as usize)
-}
-
-/// Per block, the largest |a - b| over the largest |b| in the block.
-fn block_relative_error<T: Real>(a: &[T; NX], b: &[T; NX]) -> (f64, &'static str) {
-    let mut worst = (0.0, "");
-    for block in &STATE_BLOCKS {
-        let r = block.range.clone();
-        let scale = r.clone().map(|i| b[i].to_f64().abs()).fold(0.0, f64::max);
-        let diff = r.map(|i| (a[i] - b[i]).to_f64().abs()).fold(0.0, f64::max);
-        let e = if scale > 0.0 { diff / scale } else { diff };
-        // NaN counts as the worst.
-        if e.is_nan() || e > worst.0 {
-            worst = (e, block.name);
-        }
-    }
-    worst
 }
 
 fn quaternion_norm_errors(x: &[f64; NX]) -> f64 {
@@ -53,19 +37,20 @@ proptest! {
     #![proptest_config(ProptestConfig::with_cases(48))]
 
     /// Relative -> absolute -> relative and absolute -> relative -> absolute
-    /// in double-double: every block back to 1e-14 of its size (the TM
-    /// offsets of 1e-6 m carry heliocentric positions of 1.5e11 m, which
-    /// double-double resolves to ~1e-21 m).
+    /// in double-double: every block back to within double-double's
+    /// resolution of the quantities it passes through (`DD_ROUND_TRIP`).
     #[test]
     fn transforms_invert_each_other(seed in any::<u64>()) {
         let pt = point(seed);
         let t = DoubleDouble::from_f64(pt.t);
         let x = pt.x.map(DoubleDouble::from_f64);
         let abs = to_absolute(t, &x, &pt.params);
-        let (e, block) = block_relative_error(&to_relative(t, &abs, &pt.params), &x);
-        prop_assert!(e < 1e-14, "relative round trip: {block} off by {e:e}");
-        let (e, block) = block_relative_error(&to_absolute(t, &to_relative(t, &abs, &pt.params), &pt.params), &abs);
-        prop_assert!(e < 1e-14, "absolute round trip: {block} off by {e:e}");
+        let back = to_relative(t, &abs, &pt.params);
+        let (e, block) = round_trip_error(&back, &x, &abs, &x);
+        prop_assert!(e <= 1.0, "relative round trip: {block} off by {e:e} of its bound");
+        let again = to_absolute(t, &back, &pt.params);
+        let (e, block) = round_trip_error(&again, &abs, &abs, &x);
+        prop_assert!(e <= 1.0, "absolute round trip: {block} off by {e:e} of its bound");
     }
 
     /// Each integrator, over 20 outputs of the generated model, returns unit

@@ -54,7 +54,7 @@ fn taiji_default_vectors_use_params_taiji_exactly() {
     for v in &defaults {
         assert_eq!(v.params.to_flat().map(f64::to_bits), taiji, "{}", v.label);
     }
-    // The first is the nominal operating point of MODEL.md section 8.
+    // The first is the nominal operating point of docs/model.md section 8.
     let nominal = defaults
         .iter()
         .find(|v| v.label.contains("nominal operating point"));

@@ -27,7 +27,8 @@ pub fn unparse(header: &str, tokens: TokenStream, what: &str) -> Result<String, 
 /// not add them): between documented items, after the crate attributes, and
 /// between groups of `use`, `mod` and `extern crate` lines. Item starts are
 /// recognised by their first characters, which is safe here: emitted
-/// function bodies hold only `let` and assignment statements.
+/// function bodies hold only `let` and assignment statements, and an `impl`
+/// block starts at the first column.
 pub fn space_items(text: &str) -> String {
     fn kind(line: &str) -> Option<&'static str> {
         let kinds = [
@@ -44,8 +45,9 @@ pub fn space_items(text: &str) -> String {
     let mut prev = "";
     for line in text.lines() {
         let cur = line.trim_start();
-        let starts_item =
-            cur.starts_with("///") || (cur.starts_with("#[") && !cur.starts_with("#!["));
+        let starts_item = cur.starts_with("///")
+            || (cur.starts_with("#[") && !cur.starts_with("#!["))
+            || line.starts_with("impl");
         let prev_ends_item = prev.ends_with(';') || prev.ends_with('}');
         let after_crate_attrs =
             prev.starts_with("#![") && !cur.starts_with("#![") && !cur.starts_with("//");

@@ -17,6 +17,22 @@ pub fn check_snake(what: &str, name: &str) -> Result<(), Error> {
     Ok(())
 }
 
+/// Checks that `name` can be used as is as a Rust type name: upper camel
+/// case (an upper-case ASCII letter, then letters and digits), not a type
+/// the generated code uses itself.
+pub fn check_camel(what: &str, name: &str) -> Result<(), Error> {
+    const TAKEN: &[&str] = &[
+        "Self", "Option", "Some", "None", "Block", "Kind", "Member", "Rule",
+    ];
+    if !name.starts_with(|c: char| c.is_ascii_uppercase())
+        || !name.chars().all(|c| c.is_ascii_alphanumeric())
+        || TAKEN.contains(&name)
+    {
+        bail!("{what} {name:?} is not an upper-camel-case Rust type name of its own");
+    }
+    Ok(())
+}
+
 /// The constant name of an element or block name: upper case, `.` → `_`,
 /// e.g. `J_S.12` → `J_S_12`.
 pub fn constant(name: &str) -> Result<String, Error> {
@@ -67,6 +83,15 @@ mod tests {
         assert_eq!(constant("oa1.k_p").as_deref(), Ok("OA1_K_P"));
         for bad in ["", "1a", "_", "a b", "é"] {
             assert!(constant(bad).is_err(), "{bad:?}");
+        }
+    }
+
+    #[test]
+    fn camel() {
+        assert!(check_camel("struct", "State").is_ok());
+        assert!(check_camel("struct", "TestMass2").is_ok());
+        for bad in ["", "state", "Test_Mass", "Self", "Block", "Ä"] {
+            assert!(check_camel("struct", bad).is_err(), "{bad:?}");
         }
     }
 

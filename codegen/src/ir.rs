@@ -1,6 +1,6 @@
-//! Reads and validates the IR (codegen/IR.md, format version 1). Everything
-//! the emitter relies on is checked here, so emission cannot fail on a file
-//! that passed.
+//! Reads and validates the IR (codegen/IR.md, format version 2): the model's
+//! functions, and the folder of them with its layout. Everything the emitter
+//! relies on is checked here, so emission cannot fail on a file that passed.
 
 use std::path::Path;
 
@@ -8,10 +8,13 @@ use serde::Deserialize;
 
 use crate::error::{Error, bail};
 use crate::ident;
+use crate::layout::Layout;
 use crate::ops::Op;
 
 pub const FORMAT: &str = "dfacs-ir";
-pub const FORMAT_VERSION: u64 = 1;
+pub const FORMAT_VERSION: u64 = 2;
+/// The layout's file in an IR folder.
+pub const LAYOUT_FILE: &str = "layout.json";
 
 /// One validated IR file.
 #[derive(Clone, Debug, PartialEq)]
@@ -26,22 +29,12 @@ pub struct Function {
     pub instructions: Vec<Instr>,
 }
 
+/// An input of the function: its names and blocks are the layout's.
 #[derive(Clone, Debug, PartialEq, Eq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Input {
     pub name: String,
     pub size: usize,
-    pub elements: Vec<String>,
-    pub blocks: Vec<Block>,
-}
-
-#[derive(Clone, Debug, PartialEq, Eq, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Block {
-    pub name: String,
-    pub start: usize,
-    pub len: usize,
-    pub unit: String,
 }
 
 /// A compressed-column sparse output.
@@ -199,78 +192,39 @@ pub fn parse(bytes: &[u8]) -> Result<Function, Error> {
 }
 
 /// serde_json's message already names the line and column.
-fn json_error(e: serde_json::Error) -> Error {
+pub(crate) fn json_error(e: serde_json::Error) -> Error {
     Error::new(format!("invalid IR JSON: {e}"))
 }
 
-fn check_header(raw: &RawFunction) -> Result<(), Error> {
+/// The provenance every IR file carries, which goes into comments and
+/// string literals: a SHA-256 in hex and a printable CasADi version.
+pub(crate) fn check_provenance(derive_sha256: &str, casadi_version: &str) -> Result<(), Error> {
     let is_hex = |s: &str| {
         s.bytes()
             .all(|b| b.is_ascii_digit() || (b'a'..=b'f').contains(&b))
     };
-    if raw.derive_sha256.len() != 64 || !is_hex(&raw.derive_sha256) {
-        bail!(
-            "derive_sha256 {:?} is not 64 lower-case hex digits",
-            raw.derive_sha256
-        );
+    if derive_sha256.len() != 64 || !is_hex(derive_sha256) {
+        bail!("derive_sha256 {derive_sha256:?} is not 64 lower-case hex digits");
     }
-    // Both go into comments: keep them on one line and printable.
-    let printable = |s: &str| s.chars().all(|c| !c.is_control());
-    if raw.casadi_version.is_empty() || !printable(&raw.casadi_version) {
-        bail!(
-            "casadi_version {:?} is empty or not printable",
-            raw.casadi_version
-        );
+    let printable = |s: &str| s.chars().all(|c| !c.is_control() && c != '"' && c != '\\');
+    if casadi_version.is_empty() || !printable(casadi_version) {
+        bail!("casadi_version {casadi_version:?} is empty or not printable");
     }
+    Ok(())
+}
+
+fn check_header(raw: &RawFunction) -> Result<(), Error> {
+    check_provenance(&raw.derive_sha256, &raw.casadi_version)?;
     if raw.doc.trim().is_empty() || raw.doc.chars().any(|c| c.is_control() && c != '\n') {
         bail!("doc is empty or has control characters");
     }
     ident::check_snake("function name", &raw.name)
 }
 
-fn check_element_name(what: &str, name: &str) -> Result<(), Error> {
-    let ok = |c: char| c.is_ascii_alphanumeric() || c == '_' || c == '.';
-    if name.is_empty() || !name.chars().all(ok) {
-        bail!("{what} name {name:?} is not made of ASCII letters, digits, '_' and '.'");
-    }
-    Ok(())
-}
-
 fn check_input(input: &Input) -> Result<(), Error> {
     ident::check_snake("input name", &input.name)?;
     if input.size == 0 {
         bail!("size is 0");
-    }
-    if input.elements.len() != input.size {
-        bail!(
-            "{} element names for size {}",
-            input.elements.len(),
-            input.size
-        );
-    }
-    for element in &input.elements {
-        check_element_name("element", element)?;
-    }
-    // The blocks tile 0..size in order, none empty.
-    let mut next = 0;
-    for block in &input.blocks {
-        check_element_name("block", &block.name)?;
-        if block.start != next || block.len == 0 || block.len > input.size - next {
-            bail!(
-                "block {:?} (start {}, len {}) does not start at {next} with 0 < len <= {}: blocks must tile the input in order",
-                block.name,
-                block.start,
-                block.len,
-                input.size - next
-            );
-        }
-        if block.unit.chars().any(char::is_control) {
-            bail!("block {:?}: unit has control characters", block.name);
-        }
-        next += block.len;
-    }
-    if next != input.size {
-        bail!("blocks cover 0..{next}, not the size {}", input.size);
     }
     Ok(())
 }
@@ -399,7 +353,7 @@ fn convert(raw: &RawInstr) -> Result<Instr, Error> {
 }
 
 /// The constant of `bits` (exact), cross-checked against its `value`.
-fn constant(bits: &str, value: &str) -> Result<f64, Error> {
+pub(crate) fn constant(bits: &str, value: &str) -> Result<f64, Error> {
     let is_hex = bits.len() == 16
         && bits
             .bytes()
@@ -506,32 +460,75 @@ pub struct IrFile {
     pub function: Function,
 }
 
-/// Reads every `*.json` in `dir`, sorted by name, and checks that they
-/// describe one model: the same inputs, CasADi and derive sources.
-pub fn read_dir(dir: &Path) -> Result<Vec<IrFile>, Error> {
+/// A model's IR folder: its layout and its functions.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Model {
+    pub layout: Layout,
+    /// SHA-256 (hex) of `layout.json`'s bytes.
+    pub layout_sha256: String,
+    /// The functions, sorted by file name.
+    pub functions: Vec<IrFile>,
+}
+
+impl Model {
+    /// SHA-256 (hex) over every file of the folder, sorted by name, each as
+    /// `name\0sha256-hex\0`: one hash for the whole IR.
+    pub fn ir_sha256(&self) -> String {
+        let mut files: Vec<(&str, &str)> = self
+            .functions
+            .iter()
+            .map(|f| (f.file_name.as_str(), f.sha256.as_str()))
+            .collect();
+        files.push((LAYOUT_FILE, &self.layout_sha256));
+        files.sort_unstable();
+        let mut text = Vec::new();
+        for (name, sha) in files {
+            text.extend_from_slice(name.as_bytes());
+            text.push(0);
+            text.extend_from_slice(sha.as_bytes());
+            text.push(0);
+        }
+        hex_sha256(&text)
+    }
+}
+
+/// Reads `layout.json` and every other `*.json` in `dir` (the functions,
+/// sorted by name), and checks that they describe one model: each function
+/// takes the layout's inputs, all come from the same CasADi and derive run.
+pub fn read_dir(dir: &Path) -> Result<Model, Error> {
     let entries = std::fs::read_dir(dir)
         .map_err(|e| Error::new(format!("{}: cannot list the IR folder: {e}", dir.display())))?;
     let mut paths = Vec::new();
     for entry in entries {
         let entry = entry.map_err(|e| Error::new(format!("{}: {e}", dir.display())))?;
         let path = entry.path();
-        if path.extension().is_some_and(|ext| ext == "json") && path.is_file() {
+        let is_layout = path.file_name().is_some_and(|n| n == LAYOUT_FILE);
+        if path.extension().is_some_and(|ext| ext == "json") && path.is_file() && !is_layout {
             paths.push(path);
         }
     }
     paths.sort();
     if paths.is_empty() {
-        bail!("{}: no *.json IR files", dir.display());
+        bail!("{}: no function IR files (*.json)", dir.display());
     }
-    let files = paths
+    let layout_path = dir.join(LAYOUT_FILE);
+    let in_layout = |e: Error| e.context(layout_path.display());
+    let bytes = std::fs::read(&layout_path)
+        .map_err(|e| in_layout(Error::new(format!("cannot read: {e}"))))?;
+    let layout = crate::layout::parse(&bytes).map_err(in_layout)?;
+    let functions = paths
         .iter()
         .map(|path| read_file(path))
         .collect::<Result<Vec<_>, _>>()?;
-    check_consistent(dir, &files)?;
-    Ok(files)
+    check_consistent(dir, &layout, &functions)?;
+    Ok(Model {
+        layout,
+        layout_sha256: hex_sha256(&bytes),
+        functions,
+    })
 }
 
-/// Reads and validates one IR file; its `name` must be its file stem.
+/// Reads and validates one function's IR file; its `name` must be its file stem.
 pub fn read_file(path: &Path) -> Result<IrFile, Error> {
     let in_file = |e: Error| e.context(path.display());
     let bytes =
@@ -555,28 +552,31 @@ pub fn read_file(path: &Path) -> Result<IrFile, Error> {
     })
 }
 
-/// All functions take the same arguments and come from one derive run.
-pub fn check_consistent(dir: &Path, files: &[IrFile]) -> Result<(), Error> {
-    let Some((first, rest)) = files.split_first() else {
-        return Ok(());
-    };
-    let f0 = &first.function;
-    for file in rest {
+/// Every function takes the layout's vectors, in order, and comes from the
+/// same derive run and CasADi as the layout.
+pub fn check_consistent(dir: &Path, layout: &Layout, files: &[IrFile]) -> Result<(), Error> {
+    for file in files {
         let f = &file.function;
-        let differs = if f.inputs != f0.inputs {
-            Some("inputs (names, sizes, elements or blocks)")
-        } else if f.casadi_version != f0.casadi_version {
+        let inputs: Vec<(&str, usize)> =
+            f.inputs.iter().map(|i| (i.name.as_str(), i.size)).collect();
+        let vectors: Vec<(&str, usize)> = layout
+            .vectors
+            .iter()
+            .map(|v| (v.name.as_str(), v.size))
+            .collect();
+        let differs = if inputs != vectors {
+            Some("inputs (names or sizes)")
+        } else if f.casadi_version != layout.casadi_version {
             Some("casadi_version")
-        } else if f.derive_sha256 != f0.derive_sha256 {
+        } else if f.derive_sha256 != layout.derive_sha256 {
             Some("derive_sha256 (stale IR: rerun the derivation)")
         } else {
             None
         };
         if let Some(what) = differs {
             bail!(
-                "{}: {what} differ from those of {}",
-                dir.join(&file.file_name).display(),
-                first.file_name
+                "{}: {what} differ from those of {LAYOUT_FILE}",
+                dir.join(&file.file_name).display()
             );
         }
     }
@@ -584,7 +584,7 @@ pub fn check_consistent(dir: &Path, files: &[IrFile]) -> Result<(), Error> {
 }
 
 /// SHA-256 of `bytes` as 64 lower-case hex digits.
-fn hex_sha256(bytes: &[u8]) -> String {
+pub(crate) fn hex_sha256(bytes: &[u8]) -> String {
     use sha2::{Digest, Sha256};
     Sha256::digest(bytes)
         .iter()

@@ -1,13 +1,17 @@
 //! What the emitter derives from the IR beyond one instruction at a time:
 //! dead code, unused parameters, crate-level lint allowances, index
-//! constants and their clashes.
+//! constants and their clashes, the typed views.
 
-use dfacs_codegen::ir::{self, IrFile};
+use dfacs_codegen::ir::{self, IrFile, Model};
 use dfacs_codegen::{EmittedFile, emit};
 use serde_json::{Value, json};
 
 fn toy() -> Value {
     serde_json::from_str(include_str!("fixtures/ir/rhs.json")).unwrap()
+}
+
+fn toy_layout() -> Value {
+    serde_json::from_str(include_str!("fixtures/ir/layout.json")).unwrap()
 }
 
 fn file(ir: &Value) -> IrFile {
@@ -19,12 +23,27 @@ fn file(ir: &Value) -> IrFile {
     }
 }
 
-fn emitted(irs: &[Value]) -> Result<Vec<EmittedFile>, String> {
-    let files: Vec<IrFile> = irs.iter().map(file).collect();
-    emit(&files, "ir").map_err(|e| e.to_string())
+fn emitted_with(layout: &Value, irs: &[Value]) -> Result<Vec<EmittedFile>, String> {
+    let bytes = serde_json::to_vec(layout).unwrap();
+    let model = Model {
+        layout: dfacs_codegen::layout::parse(&bytes).map_err(|e| e.to_string())?,
+        layout_sha256: "0".repeat(64),
+        functions: irs.iter().map(file).collect(),
+    };
+    emit(&model, "ir").map_err(|e| e.to_string())
 }
 
+fn emitted(irs: &[Value]) -> Result<Vec<EmittedFile>, String> {
+    emitted_with(&toy_layout(), irs)
+}
+
+/// A file of the model crate (`src/...`) or, with its prefix, of either.
 fn text<'a>(files: &'a [EmittedFile], path: &str) -> &'a str {
+    let path = if path.starts_with("src/") {
+        format!("model/{path}")
+    } else {
+        path.to_owned()
+    };
     &files.iter().find(|f| f.path == path).unwrap().text
 }
 
@@ -97,29 +116,58 @@ fn lints_are_allowed_only_where_they_fire() {
 #[test]
 fn index_constants() {
     let files = emitted(&[toy()]).unwrap();
-    let lib = text(&files, "src/lib.rs");
-    // The one-entry block `b` and its entry `b` make one constant.
-    assert_eq!(lib.matches("pub const B: usize = 2;").count(), 1);
-    assert!(lib.contains("pub const A: usize = 0;"));
-    assert!(lib.contains("pub const A_1: usize = 0;"));
-    assert!(lib.contains("pub const A_2: usize = 1;"));
+    let index = text(&files, "layout/src/index.rs");
+    assert!(index.contains("pub const A1: usize = 0;"), "{index}");
+    assert!(index.contains("pub const A2: usize = 1;"));
+    assert!(index.contains("pub const B: usize = 2;"));
 
-    for (elements, needle) in [
-        (
-            json!(["a.1", "a_1", "b"]),
-            "input \"x\": `a.1` (m). and `a_1` (m). both become the constant A_1",
-        ),
-        (json!(["a.1", "b", "c"]), "both become the constant B"),
-        (
-            json!(["a.1", "1a", "b"]),
-            "name \"1a\" does not make a Rust constant name",
-        ),
-    ] {
-        let mut ir = toy();
-        ir["inputs"][1]["elements"] = elements;
-        let message = emitted(&[ir]).unwrap_err();
-        assert!(message.contains(needle), "{message}");
-    }
+    // Two scalar blocks whose names make one constant.
+    let mut layout = toy_layout();
+    layout["vectors"][1]["elements"] = json!(["a1", "a2", "A1"]);
+    layout["vectors"][1]["blocks"][2]["name"] = json!("A1");
+    let message = emitted_with(&layout, &[toy()]).unwrap_err();
+    assert!(
+        message.contains("vector \"x\": `a1` (m), a block of its own. and `A1` (rad), a block of its own. both become the constant A1"),
+        "{message}"
+    );
+    layout["vectors"][1]["elements"] = json!(["a1", "a2", "1b"]);
+    layout["vectors"][1]["blocks"][2]["name"] = json!("1b");
+    let message = emitted_with(&layout, &[toy()]).unwrap_err();
+    assert!(
+        message.contains("name \"1b\" does not make a Rust constant name"),
+        "{message}"
+    );
+}
+
+#[test]
+fn views_names_and_defaults() {
+    let files = emitted(&[toy()]).unwrap();
+    let views = text(&files, "layout/src/views.rs");
+    assert!(views.contains("pub struct State<T> {"), "{views}");
+    assert!(views.contains("pub masses: [Mass<T>; crate::ASSEMBLIES],"));
+    assert!(views.contains("masses: [Mass { a: x[0] }, Mass { a: x[1] }],"));
+    assert!(views.contains("[self.masses[0].a, self.masses[1].a, self.b]"));
+    assert!(views.contains("pub fn toy() -> Self {"));
+    let params = text(&files, "layout/src/params.rs");
+    assert!(
+        params.contains("pub const TOY: [f64; crate::NP] = [4.0_f64, 0.5_f64];"),
+        "{params}"
+    );
+    assert!(params.contains("Declared {\n        block: 0,\n        rule: Rule::Positive,\n        source: \"toy\",\n    }"), "{params}");
+    let names = text(&files, "layout/src/names.rs");
+    assert!(
+        names.contains("pub const X: [&str; crate::NX] = [\"a1\", \"a2\", \"b\"];"),
+        "{names}"
+    );
+    let blocks = text(&files, "layout/src/blocks.rs");
+    assert!(blocks.contains("member: Some(Member {"), "{blocks}");
+    // A near-pi default gets clippy's approx_constant allowed, with its reason.
+    let mut layout = toy_layout();
+    layout["vectors"][2]["blocks"][0]["param"]["default_bits"] = json!(["40091eb851eb851f"]);
+    layout["vectors"][2]["blocks"][0]["param"]["default"] = json!(["3.14"]);
+    let files = emitted_with(&layout, &[toy()]).unwrap();
+    let params = text(&files, "layout/src/params.rs");
+    assert!(params.contains("// a model constant lies near a std constant without being it; it is kept exactly as derived\n#![allow(clippy::approx_constant)]\n"), "{params}");
 }
 
 #[test]

@@ -8,18 +8,48 @@
 // The fixture modules export sparsity constants that not every test reads.
 #![allow(dead_code)]
 
-#[path = "fixtures/generated/src/jac_x.rs"]
+#[path = "fixtures/generated/layout/src/blocks.rs"]
+mod blocks;
+#[path = "fixtures/generated/model/src/jac_x.rs"]
 mod jac_x;
-#[path = "fixtures/generated/src/math.rs"]
+#[path = "fixtures/generated/model/src/math.rs"]
 mod math;
-#[path = "fixtures/generated/src/ops.rs"]
+#[path = "fixtures/generated/model/src/ops.rs"]
 mod ops;
-#[path = "fixtures/generated/src/rhs.rs"]
+#[path = "fixtures/generated/layout/src/params.rs"]
+mod params;
+#[path = "fixtures/generated/model/src/rhs.rs"]
 mod rhs;
+#[path = "fixtures/generated/layout/src/views.rs"]
+mod views;
 
-/// As the fixture's lib.rs defines them.
+/// As the fixture's layout lib.rs defines them.
 const NX: usize = 3;
 const NP: usize = 2;
+const ASSEMBLIES: usize = 2;
+
+#[test]
+fn toy_views_follow_the_layout() {
+    use views::{Mass, Params, State};
+    let x = [0.25, -1.5, 3.0];
+    let s = State::from_flat(&x);
+    assert_eq!(s.masses, [Mass { a: 0.25 }, Mass { a: -1.5 }]);
+    assert_eq!(s.b, 3.0);
+    assert_eq!(s.to_flat(), x);
+    assert_eq!(s.map(|v| 2.0 * v).to_flat(), [0.5, -3.0, 6.0]);
+    assert_eq!(Params::toy().to_flat(), [4.0, 0.5]);
+    assert_eq!(
+        params::DECLARED.map(|d| d.rule),
+        [params::Rule::Positive; 2]
+    );
+    let a2 = blocks::find(&blocks::X, "a2").map(|b| (b.start, b.member));
+    let member = blocks::Member {
+        group: "masses",
+        instance: 2,
+        key: "a",
+    };
+    assert_eq!(a2, Some((1, Some(member))));
+}
 
 #[test]
 fn toy_rhs_and_jacobian() {

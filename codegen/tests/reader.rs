@@ -44,17 +44,17 @@ fn accepts_the_toy_with_exact_constants() {
     assert_eq!(f.n_work, 15);
     assert_eq!(f.instructions.len(), 18);
     assert_eq!(f.instructions[4], Instr::Const { out: 4, value: 1.5 });
-    assert_eq!(f.inputs[1].elements, ["a.1", "a.2", "b"]);
+    assert_eq!((f.inputs[1].name.as_str(), f.inputs[1].size), ("x", 3));
     assert_eq!(f.outputs[0].nnz(), 3);
 }
 
 #[test]
 fn rejects_other_formats_and_versions() {
     let mut ir = toy();
-    ir["format_version"] = json!(2);
-    // Reported as a version mismatch even with keys that version 1 lacks.
+    ir["format_version"] = json!(3);
+    // Reported as a version mismatch even with keys that version 2 lacks.
     ir["new_key"] = json!(true);
-    assert_rejected(&ir, "format_version is 2, this dfacs-codegen reads only 1");
+    assert_rejected(&ir, "format_version is 3, this dfacs-codegen reads only 2");
     let mut ir = toy();
     ir["format"] = json!("casadi");
     assert_rejected(&ir, "format is \"casadi\"");
@@ -209,38 +209,19 @@ fn rejects_inconsistent_sparsity() {
 #[test]
 fn rejects_bad_inputs() {
     let cases = [
-        (json!({"size": 4}), "3 element names for size 4".to_owned()),
-        (
-            json!({"elements": ["a.1", "a-2", "b"]}),
-            "element name \"a-2\" is not made of".to_owned(),
-        ),
-        (
-            json!({"elements": ["a.1", "", "b"]}),
-            "element name \"\"".to_owned(),
-        ),
-        (
-            json!({"blocks": [{"name": "a", "start": 0, "len": 2, "unit": "m"}]}),
-            "blocks cover 0..2, not the size 3".to_owned(),
-        ),
-        (
-            json!({"blocks": [{"name": "a", "start": 0, "len": 2, "unit": "m"}, {"name": "b", "start": 1, "len": 2, "unit": "m"}]}),
-            "block \"b\" (start 1, len 2) does not start at 2".to_owned(),
-        ),
-        (
-            json!({"blocks": [{"name": "a", "start": 0, "len": 0, "unit": "m"}, {"name": "b", "start": 0, "len": 3, "unit": "m"}]}),
-            "block \"a\" (start 0, len 0)".to_owned(),
-        ),
+        (json!({"size": 0}), "input \"x\": size is 0"),
         (
             json!({"name": "type"}),
-            "input name \"type\" is not a lower-case Rust identifier".to_owned(),
+            "input name \"type\" is not a lower-case Rust identifier",
         ),
+        (json!({"elements": ["a"]}), "unknown field `elements`"),
     ];
     for (patch, needle) in cases {
         let mut ir = toy();
         for (key, value) in patch.as_object().unwrap() {
             ir["inputs"][1][key] = value.clone();
         }
-        assert_rejected(&ir, &needle);
+        assert_rejected(&ir, needle);
     }
 }
 
@@ -280,10 +261,22 @@ fn rejects_json_syntax_errors_with_position() {
     assert!(message.contains("line 1 column"), "{message}");
 }
 
+fn layout() -> Value {
+    serde_json::from_str(include_str!("fixtures/ir/layout.json")).unwrap()
+}
+
+/// A folder of IR files; the toy layout comes with them unless one is given.
 fn scratch(name: &str, files: &[(&str, &Value)]) -> PathBuf {
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
+    if !files.iter().any(|(f, _)| *f == ir::LAYOUT_FILE) {
+        std::fs::write(
+            dir.join(ir::LAYOUT_FILE),
+            serde_json::to_vec(&layout()).unwrap(),
+        )
+        .unwrap();
+    }
     for (file, ir) in files {
         std::fs::write(dir.join(file), serde_json::to_vec(ir).unwrap()).unwrap();
     }
@@ -308,15 +301,35 @@ fn read_dir_names_the_file() {
         dir.join("jac_x.json").display()
     );
     assert_eq!(message, expected);
+
+    let mut bad_layout = layout();
+    bad_layout["vectors"][1]["blocks"][2]["kind"] = json!("vector");
+    let dir = scratch(
+        "names_the_layout",
+        &[("rhs.json", &toy()), ("layout.json", &bad_layout)],
+    );
+    let message = ir::read_dir(&dir).unwrap_err().to_string();
+    assert!(
+        message.starts_with(&format!(
+            "{}: vector \"x\": block \"b\"",
+            dir.join("layout.json").display()
+        )),
+        "{message}"
+    );
 }
 
 #[test]
 fn read_dir_reads_sorted_and_checks_file_names() {
     let dir = scratch("sorted", &[("rhs.json", &toy()), ("jac_x.json", &jac_x())]);
     std::fs::write(dir.join("notes.txt"), "not IR").unwrap();
-    let files = ir::read_dir(&dir).unwrap();
-    let names: Vec<&str> = files.iter().map(|f| f.file_name.as_str()).collect();
+    let model = ir::read_dir(&dir).unwrap();
+    let names: Vec<&str> = model
+        .functions
+        .iter()
+        .map(|f| f.file_name.as_str())
+        .collect();
     assert_eq!(names, ["jac_x.json", "rhs.json"]);
+    assert_eq!(model.layout.vectors.len(), 3);
 
     let dir = scratch("misnamed", &[("other.json", &toy())]);
     let message = ir::read_dir(&dir).unwrap_err().to_string();
@@ -330,24 +343,19 @@ fn read_dir_reads_sorted_and_checks_file_names() {
         ir::read_dir(&dir)
             .unwrap_err()
             .to_string()
-            .contains("no *.json IR files")
+            .contains("no function IR files")
     );
+    let dir = scratch("no_layout", &[("rhs.json", &toy())]);
+    std::fs::remove_file(dir.join(ir::LAYOUT_FILE)).unwrap();
+    let message = ir::read_dir(&dir).unwrap_err().to_string();
+    assert!(message.contains("layout.json: cannot read"), "{message}");
     let missing = ir::read_dir(&dir.join("missing")).unwrap_err().to_string();
     assert!(missing.contains("cannot list the IR folder"), "{missing}");
 }
 
 #[test]
 fn read_dir_rejects_inconsistent_inputs() {
-    let units = json!([
-        {"name": "a", "start": 0, "len": 2, "unit": "km"},
-        {"name": "b", "start": 2, "len": 1, "unit": "rad"}
-    ]);
-    let patches = [
-        ("elements", json!(["a.1", "a.2", "c"])),
-        ("name", json!("y")),
-        ("blocks", units),
-    ];
-    for (key, value) in patches {
+    for (key, value) in [("name", json!("y")), ("size", json!(4))] {
         let mut other = jac_x();
         other["inputs"][1][key] = value;
         let dir = scratch(
@@ -356,8 +364,8 @@ fn read_dir_rejects_inconsistent_inputs() {
         );
         let message = ir::read_dir(&dir).unwrap_err().to_string();
         let expected = format!(
-            "{}: inputs (names, sizes, elements or blocks) differ from those of jac_x.json",
-            dir.join("rhs.json").display()
+            "{}: inputs (names or sizes) differ from those of layout.json",
+            dir.join("jac_x.json").display()
         );
         assert_eq!(message, expected, "{key}");
     }
@@ -368,8 +376,8 @@ fn read_dir_rejects_inconsistent_inputs() {
     assert!(message.contains("derive_sha256 (stale IR"), "{message}");
 }
 
-/// Every integer of the toy and jac_x set to each of a few values: the
-/// reader and the emitter answer Ok or Err, never panic.
+/// Every integer of the toy, jac_x and the layout set to each of a few
+/// values: the readers and the emitters answer Ok or Err, never panic.
 #[test]
 fn never_panics_on_perturbed_integers() {
     fn integer_paths(value: &Value, path: &mut Vec<Value>, out: &mut Vec<Vec<Value>>) {
@@ -398,8 +406,9 @@ fn never_panics_on_perturbed_integers() {
             other => &mut v[other.as_u64().unwrap() as usize],
         })
     }
+    let toy_layout = dfacs_codegen::layout::parse(&serde_json::to_vec(&layout()).unwrap()).unwrap();
     let mut checked = 0;
-    for base in [toy(), jac_x()] {
+    for base in [toy(), jac_x(), layout()] {
         let mut paths = Vec::new();
         integer_paths(&base, &mut Vec::new(), &mut paths);
         for path in &paths {
@@ -408,12 +417,15 @@ fn never_panics_on_perturbed_integers() {
                 *at(&mut ir, path) = json!(replacement);
                 let bytes = serde_json::to_vec(&ir).unwrap();
                 if let Ok(function) = ir::parse(&bytes) {
-                    let file = ir::IrFile {
-                        file_name: format!("{}.json", function.name),
-                        sha256: String::new(),
-                        function,
+                    let _ = dfacs_codegen::emit_function_module(&function, &toy_layout);
+                }
+                if let Ok(layout) = dfacs_codegen::layout::parse(&bytes) {
+                    let model = ir::Model {
+                        layout,
+                        layout_sha256: "0".repeat(64),
+                        functions: Vec::new(),
                     };
-                    let _ = dfacs_codegen::emit(&[file], "ir");
+                    let _ = dfacs_codegen::emit_layout_crate(&model, "ir");
                 }
                 checked += 1;
             }

@@ -1,4 +1,4 @@
-//! The inertial Newton-Euler equations of MODEL.md section 7 (path 2):
+//! The inertial Newton-Euler equations of docs/model.md section 7 (path 2):
 //! spacecraft and test masses under two-body gravity and the loads of the
 //! force module, the OA about its pivot as in section 6.2.
 
@@ -38,7 +38,7 @@ impl<T: Real, I: Inputs> OdeSystem<T, NX> for AbsolutePath<'_, I> {
         // The absolute state uses the relative layout's slots.
         format!(
             "absolute {}",
-            dfacs_generated::names::X.get(i).copied().unwrap_or("?")
+            dfacs_layout::names::X.get(i).copied().unwrap_or("?")
         )
     }
 }
@@ -146,7 +146,7 @@ pub fn momenta<T: Real>(abs: &[T; NX], p: &Params) -> Momenta<T> {
     Momenta { linear, angular }
 }
 
-/// What Assumption 3 (MODEL.md section 1) drops, summed over the OAs (IRF):
+/// What Assumption 3 (docs/model.md section 1) drops, summed over the OAs (IRF):
 /// the across-axis part of `J_OA dw_OI + w_OI x J_OA w_OI`, the torque the
 /// pivot exerts on the OA with no reaction on the spacecraft. With no
 /// external loads it is the rate of change of [`Momenta::angular`]; `dx` is

@@ -1,4 +1,4 @@
-//! The frames of MODEL.md section 2 as seen from the inertial frame, in any
+//! The frames of docs/model.md section 2 as seen from the inertial frame, in any
 //! precision: LVLH and FRF attitudes and rates, the virtual centre's motion.
 
 use nalgebra::{Matrix3, Vector3, Vector4};

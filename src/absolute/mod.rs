@@ -1,4 +1,4 @@
-//! The absolute (inertial) path of MODEL.md section 7, the arbiter of the
+//! The absolute (inertial) path of docs/model.md section 7, the arbiter of the
 //! relative model: Newton-Euler equations in the inertial frame and the
 //! transforms between relative and absolute states, generic over the scalar
 //! so that it runs in double-double arithmetic.

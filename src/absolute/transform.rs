@@ -1,4 +1,4 @@
-//! The non-differential transforms of MODEL.md section 7 between the
+//! The non-differential transforms of docs/model.md section 7 between the
 //! relative state (the model's) and the absolute state (the arbiter's), in
 //! any precision.
 //!
@@ -14,7 +14,7 @@ use crate::params::Params;
 use crate::real::Real;
 use crate::state::NX;
 
-/// Where each block sits in a 43-entry state (MODEL.md section 4).
+/// Where each block sits in a 43-entry state (docs/model.md section 4).
 pub(super) mod slot {
     pub const R_S: usize = 0;
     pub const V_S: usize = 3;

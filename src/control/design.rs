@@ -370,7 +370,7 @@ pub fn closed_loop_matrix(
 impl Design {
     /// The names of the loop inputs, in [`LOOP_INPUTS`] order.
     pub fn loop_names() -> [&'static str; NL] {
-        LOOP_INPUTS.map(|i| dfacs_generated::names::U[i])
+        LOOP_INPUTS.map(|i| dfacs_layout::names::U[i])
     }
 
     /// Scatters loop inputs into a full u (F_E1 stays zero).

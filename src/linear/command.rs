@@ -157,7 +157,7 @@ impl fmt::Display for Report {
         let r = &lin.reduced;
         writeln!(
             f,
-            "Linear model at the operating point of MODEL.md section 8, t0 = {} s: \
+            "Linear model at the operating point of docs/model.md section 8, t0 = {} s: \
              {} states (attitudes as small-angle errors), {} inputs, {} disturbances.",
             lin.point.t,
             r.a.nrows(),

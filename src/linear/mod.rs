@@ -7,7 +7,7 @@
 //! system `d(dx)/dt = A dx + B du + E dw + c` with `dx = x - x0`,
 //! `du = u - u0`, `dw = w - w0`, `A = df/dx`, `B = df/du`, `E = df/dw` and
 //! `c = f(t0, x0, u0, w0)`. `c` is not zero at the nominal operating point
-//! (MODEL.md section 8): the CW-designed formation is not a solution of the
+//! (docs/model.md section 8): the CW-designed formation is not a solution of the
 //! two-body problem, and a spacecraft fixed in the rotating formation frame
 //! needs a torque. The frozen-time model ignores the explicit dependence of
 //! f on t (the formation frame turns at the orbit rate n relative to LVLH),
@@ -21,7 +21,7 @@ pub mod reduction;
 
 use core::fmt;
 
-use dfacs_generated::{blocks, names};
+use dfacs_layout::{blocks, names};
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
@@ -83,7 +83,7 @@ pub fn full_states() -> Vec<Signal> {
 pub struct OperatingPoint {
     /// Time [s]: the formation frame's orientation relative to LVLH.
     pub t: f64,
-    /// State (MODEL.md section 4 layout); quaternions of unit length.
+    /// State (docs/model.md section 4 layout); quaternions of unit length.
     pub x: [f64; NX],
     /// Control input.
     pub u: [f64; NU],
@@ -92,7 +92,7 @@ pub struct OperatingPoint {
 }
 
 impl OperatingPoint {
-    /// The nominal operating point of MODEL.md section 8 at time `t0`:
+    /// The nominal operating point of docs/model.md section 8 at time `t0`:
     /// nominal state, zero inputs.
     pub fn nominal(params: &Params, t0: f64) -> Self {
         Self {

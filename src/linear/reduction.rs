@@ -4,7 +4,7 @@
 //!
 //! Convention (body-frame error): for an attitude `q` and its operating
 //! value `q_op` (unit), the error quaternion is `dq = q_op* (x) q/|q|` and
-//! the error angle is `dth = 2 vec(dq)`, MODEL.md section 5's small-angle
+//! the error angle is `dth = 2 vec(dq)`, docs/model.md section 5's small-angle
 //! map applied to `dq`. So `q = q_op (x) (sqrt(1 - |dth|^2/4), dth/2)`
 //! exactly, `T_B^A = T_op (I + [dth x])` to first order, and for a test mass
 //! at `q_op = (1, 0, 0, 0)` `dth` is the `theta` of the coupling model.
@@ -21,7 +21,7 @@
 use core::fmt;
 use core::ops::Range;
 
-use dfacs_generated::names;
+use dfacs_layout::names;
 use nalgebra::{DMatrix, DVector, Quaternion, Vector3};
 
 use super::{Affine, Signal};

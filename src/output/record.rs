@@ -10,40 +10,32 @@ use serde::Serialize;
 use super::write_atomic;
 use crate::scenario::Resolved;
 
-/// The generated crate's header line, which carries its provenance.
-const GENERATED_HEADER: &str = include_str!("../../generated/src/lib.rs");
-
-/// Which model produced the run.
+/// Which model produced the run: the generated layout's provenance.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct ModelHash {
     /// sha256 of the derivation sources the generated code came from.
-    pub derive_sha256: String,
+    pub derive_sha256: &'static str,
     /// sha256 of the IR of the right-hand side (`generated/ir/rhs.json`).
-    pub rhs_ir_sha256: String,
+    pub rhs_ir_sha256: &'static str,
+    /// sha256 over the whole IR folder (docs: codegen/IR.md).
+    pub ir_sha256: &'static str,
+    pub casadi_version: &'static str,
+    pub codegen_version: &'static str,
 }
 
-/// The hashes in the `@generated` header of `generated/src/lib.rs`
-/// (`derive sha256 HEX,` and `IR sha256 of generated/ir/rhs.json: HEX`);
-/// "unknown" where the header lacks one.
+/// The provenance of the generated model, from `dfacs-layout`.
 pub fn model_hash() -> ModelHash {
-    let after = |marker: &str| {
-        GENERATED_HEADER
-            .lines()
-            .take_while(|l| l.starts_with("//"))
-            .find_map(|l| l.split_once(marker))
-            .and_then(|(_, rest)| {
-                let hex: String = rest
-                    .trim_start()
-                    .chars()
-                    .take_while(char::is_ascii_hexdigit)
-                    .collect();
-                (hex.len() == 64).then_some(hex)
-            })
-            .unwrap_or_else(|| "unknown".to_owned())
-    };
+    use dfacs_layout::provenance as p;
+    let rhs = p::IR_FILES
+        .iter()
+        .find(|(file, _)| *file == "rhs.json")
+        .map_or("unknown", |(_, sha)| sha);
     ModelHash {
-        derive_sha256: after("derive sha256"),
-        rhs_ir_sha256: after("IR sha256 of generated/ir/rhs.json:"),
+        derive_sha256: p::DERIVE_SHA256,
+        rhs_ir_sha256: rhs,
+        ir_sha256: p::IR_SHA256,
+        casadi_version: p::CASADI_VERSION,
+        codegen_version: p::CODEGEN_VERSION,
     }
 }
 
@@ -111,9 +103,8 @@ mod tests {
     use super::*;
 
     #[test]
-    fn the_generated_header_carries_both_hashes() {
+    fn the_provenance_names_the_rhs_ir() {
         let hash = model_hash();
-        assert_eq!(hash.derive_sha256.len(), 64, "{hash:?}");
         assert_eq!(hash.rhs_ir_sha256.len(), 64, "{hash:?}");
     }
 }

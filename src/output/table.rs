@@ -4,7 +4,7 @@
 use std::io::{self, BufWriter};
 use std::path::Path;
 
-use dfacs_generated::names;
+use dfacs_layout::names;
 
 use super::{npz, write_atomic};
 use crate::simulate::History;

@@ -1,10 +1,10 @@
 //! The figure of merit of a closed-loop run: the residual acceleration of
 //! TM_1 along its sensitive axis (ORF_1 x), its amplitude spectral density
 //! and the 3e-15 m/s^2/sqrt(Hz) requirement over 0.1-30 mHz
-//! (PARAMETERS.md), and how far each test mass strayed in its housing.
+//! (docs/parameters.md), and how far each test mass strayed in its housing.
 //!
 //! The residual acceleration is the non-gravitational force on TM_1 per
-//! unit mass, `F_M / m_M = (F_E + F_C + F_DM) / m_M` (MODEL.md section 5):
+//! unit mass, `F_M / m_M = (F_E + F_C + F_DM) / m_M` (docs/model.md section 5):
 //! what a drag-free test mass must keep below the requirement. It is logged
 //! at every control sample, where u and the noise change; between samples
 //! only the coupling term moves, smoothly, at the loops' bandwidths.
@@ -20,7 +20,7 @@ use crate::simulate::Sample;
 use crate::spectrum::{Spectrum, SpectrumError, welch};
 use crate::state::{Control, Disturbance, State};
 
-/// The acceleration-noise requirement [m/s^2/sqrt(Hz)] (PARAMETERS.md).
+/// The acceleration-noise requirement [m/s^2/sqrt(Hz)] (docs/parameters.md).
 pub const REQUIREMENT_ASD: f64 = 3e-15;
 /// The band it applies to [Hz].
 pub const BAND: (f64, f64) = (1e-4, 3e-2);

@@ -1,4 +1,4 @@
-//! The paper's two-path validation (its section 4.2; MODEL.md sections 7
+//! The paper's two-path validation (its section 4.2; docs/model.md sections 7
 //! and 9): the relative model propagated in f64 (path 1) against the
 //! inertial Newton-Euler equations propagated in double-double and
 //! transformed to relative states (path 2).

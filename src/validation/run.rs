@@ -12,7 +12,7 @@ use crate::state::{NX, STATE_BLOCKS};
 
 use super::scenario::{self, Case, Integrator, OUTPUT_INTERVAL};
 
-/// Relative tolerance of the Dormand-Prince cases (MODEL.md section 9).
+/// Relative tolerance of the Dormand-Prince cases (docs/model.md section 9).
 pub const RTOL: f64 = 1e-12;
 /// The arbiter's relative tolerance: DOP853 in the working precision of
 /// the absolute path, far below what the relative path can resolve.

@@ -1,4 +1,4 @@
-//! The paper's validation scenario (its section 4.2, tables 1-2; MODEL.md
+//! The paper's validation scenario (its section 4.2, tables 1-2; docs/model.md
 //! section 9): Taiji parameters free-floating and uncontrolled, a perturbed
 //! nominal state, constant disturbances.
 
@@ -37,7 +37,7 @@ pub const YEAR: f64 = 31_557_600.0;
 /// Grid on which adaptive runs are compared [s].
 pub const OUTPUT_INTERVAL: f64 = 1000.0;
 
-/// MODEL.md section 9.
+/// docs/model.md section 9.
 pub const CASES: [Case; 5] = [
     Case {
         number: 1,

@@ -7,6 +7,7 @@ pub mod finite_difference;
 pub mod random;
 
 use dfacs::params::{NP, Params, ParamsOverride};
+use dfacs::real::Real;
 use dfacs::state::{NU, NW, NX, STATE_BLOCKS};
 use nalgebra::DMatrix;
 use serde::Deserialize;
@@ -143,6 +144,74 @@ pub fn jacobian_error(got: &DMatrix<f64>, want: &DMatrix<f64>, floor: f64) -> (f
                     worst = (e, r, col);
                 }
             }
+        }
+    }
+    worst
+}
+
+/// Double-double's relative precision, 2^-104, times sixteen: what a
+/// round trip through the other state may cost each quantity it passes
+/// through.
+pub const DD_ROUND_TRIP: f64 = 7.888_609_052_210_118e-31;
+
+/// The largest magnitude over the blocks in `unit` of either state.
+fn largest<T: Real>(states: [&[T; NX]; 2], unit: &str) -> f64 {
+    STATE_BLOCKS
+        .iter()
+        .filter(|b| b.unit == unit)
+        .flat_map(|b| {
+            states
+                .into_iter()
+                .flat_map(move |s| s[b.range.clone()].iter())
+        })
+        .map(|v| v.to_f64().abs())
+        .fold(0.0, f64::max)
+}
+
+/// Per block, the largest |a - b| over its bound; at most 1 passes. The
+/// bound is `DD_ROUND_TRIP` of the largest quantity the block passes
+/// through: positions [m] are differences of heliocentric positions R
+/// (a TM offset of 1e-7 m comes from positions of 1.5e11 m), velocities
+/// [m/s] of heliocentric velocities V plus the frame rates W [rad/s] times
+/// those positions, the rest its own magnitude in either state.
+pub fn round_trip_error<T: Real>(
+    a: &[T; NX],
+    b: &[T; NX],
+    abs: &[T; NX],
+    rel: &[T; NX],
+) -> (f64, &'static str) {
+    let (r, v, w) = (
+        largest([abs, rel], "m"),
+        largest([abs, rel], "m/s"),
+        largest([abs, rel], "rad/s"),
+    );
+    let mut worst = (0.0, "");
+    for block in &STATE_BLOCKS {
+        let range = block.range.clone();
+        let own = range
+            .clone()
+            .flat_map(|i| [abs[i], rel[i]])
+            .map(|v| v.to_f64().abs())
+            .fold(0.0, f64::max);
+        let scale = match block.unit {
+            "m" => r,
+            "m/s" => v + w * r,
+            _ => own,
+        };
+        let bound = DD_ROUND_TRIP * scale;
+        let diff = range
+            .map(|i| (a[i] - b[i]).to_f64().abs())
+            .fold(0.0, f64::max);
+        let e = if bound > 0.0 {
+            diff / bound
+        } else if diff == 0.0 {
+            0.0
+        } else {
+            f64::INFINITY
+        };
+        // NaN counts as the worst.
+        if e.is_nan() || e > worst.0 {
+            worst = (e, block.name);
         }
     }
     worst

@@ -8,7 +8,8 @@
 
 use core::panic::PanicInfo;
 
-use dfacs_generated::{self as generated, NP, NU, NW, NX, index};
+use dfacs_generated::layout::{blocks::X_QUATERNIONS, index, params::TAIJI};
+use dfacs_generated::{self as generated, NU, NW, NX};
 
 #[panic_handler]
 fn panic(_: &PanicInfo) -> ! {
@@ -23,20 +24,13 @@ unsafe extern "C" {}
 #[unsafe(no_mangle)]
 pub extern "C" fn main(_argc: i32, _argv: *const *const u8) -> i32 {
     // A state away from the singular zero one: unit quaternions, the
-    // spacecraft at 1 AU. Parameters one, but zero off the diagonal of every
-    // 3x3 matrix, so that the inertias are invertible.
+    // spacecraft at its formation radius; the embedded default parameters.
     let mut x = [0.0; NX];
-    x[index::x::R_S] = 1.496e11;
-    for q0 in [index::x::Q_S, index::x::Q_M1, index::x::Q_M2] {
+    x[index::x::R_S] = 1.732e9;
+    for q0 in X_QUATERNIONS {
         x[q0] = 1.0;
     }
-    let mut p = [1.0; NP];
-    for (v, name) in p.iter_mut().zip(generated::names::P) {
-        let off_diagonal = [".12", ".13", ".21", ".23", ".31", ".32"];
-        if off_diagonal.iter().any(|s| name.ends_with(s)) {
-            *v = 0.0;
-        }
-    }
+    let p = TAIJI;
     let (u, w) = ([0.0; NU], [0.0; NW]);
     let mut xdot = [0.0; NX];
     let mut jx = [0.0; generated::jac_x::JAC_X_NNZ];
