@@ -19,16 +19,15 @@ use std::time::Duration;
 
 use common::ThreadCpuTime;
 use criterion::Criterion;
-use dfacs::jacobian::{dfdu, dfdw, dfdx, reference_jacobians};
-use dfacs::model::Model;
-use dfacs::params::{NP, Params};
-use dfacs::state::{NU, NW, NX, State};
 use dfacs_casadi_c::CasadiC;
+use dfacs_core::jacobian::{dfdu, dfdw, dfdx, reference_jacobians};
+use dfacs_core::model::Model;
+use dfacs_core::params::{NP, Params};
+use dfacs_core::state::{NU, NW, NX, nominal};
 use dfacs_generated as generated;
 use generated::jac_u::JAC_U_NNZ;
 use generated::jac_w::JAC_W_NNZ;
 use generated::jac_x::JAC_X_NNZ;
-use nalgebra::SVector;
 
 /// The functions, each a criterion group of this name and its IR file.
 const FUNCTIONS: [&str; 5] = ["rhs", "jac_x", "jac_u", "jac_w", "rhs_and_jacobians"];
@@ -46,7 +45,7 @@ struct Point {
     x: [f64; NX],
     u: [f64; NU],
     w: [f64; NW],
-    params: Params,
+    params: Params<f64>,
     p: [f64; NP],
 }
 
@@ -82,18 +81,13 @@ fn benches(c: &mut Criterion<ThreadCpuTime>, ran: &RefCell<BTreeSet<(String, Str
     let params = Params::taiji();
     let pt = Point {
         t: 1e5,
-        x: State::nominal(&params).to_array(),
+        x: nominal(&params).to_flat(),
         u: [1e-6; NU],
         w: [1e-7; NW],
         p: params.to_flat(),
         params,
     };
     let (t, x, u, w, p) = (pt.t, &pt.x, &pt.u, &pt.w, &pt.p);
-    let (xv, uv, wv) = (
-        SVector::from(pt.x),
-        SVector::from(pt.u),
-        SVector::from(pt.w),
-    );
     let mark = |group: &str, id: &str| {
         ran.borrow_mut().insert((group.to_string(), id.to_string()));
     };
@@ -132,7 +126,7 @@ fn benches(c: &mut Criterion<ThreadCpuTime>, ran: &RefCell<BTreeSet<(String, Str
     });
     g.bench_function(DUAL, |b| {
         mark("jac_x", DUAL);
-        b.iter(|| dfdx(black_box(t), black_box(&xv), &uv, &wv, &pt.params))
+        b.iter(|| dfdx(black_box(t), black_box(x), u, w, &pt.params))
     });
     g.bench_function(CENTRAL, |b| {
         mark("jac_x", CENTRAL);
@@ -151,7 +145,7 @@ fn benches(c: &mut Criterion<ThreadCpuTime>, ran: &RefCell<BTreeSet<(String, Str
     });
     g.bench_function(DUAL, |b| {
         mark("jac_u", DUAL);
-        b.iter(|| dfdu(black_box(t), black_box(&xv), &uv, &wv, &pt.params))
+        b.iter(|| dfdu(black_box(t), black_box(x), u, w, &pt.params))
     });
     g.bench_function(CENTRAL, |b| {
         mark("jac_u", CENTRAL);
@@ -170,7 +164,7 @@ fn benches(c: &mut Criterion<ThreadCpuTime>, ran: &RefCell<BTreeSet<(String, Str
     });
     g.bench_function(DUAL, |b| {
         mark("jac_w", DUAL);
-        b.iter(|| dfdw(black_box(t), black_box(&xv), &uv, &wv, &pt.params))
+        b.iter(|| dfdw(black_box(t), black_box(x), u, w, &pt.params))
     });
     g.bench_function(CENTRAL, |b| {
         mark("jac_w", CENTRAL);

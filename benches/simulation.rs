@@ -5,7 +5,7 @@
 //! `common::thread_cpu_time`, and the wall time), the RHS evaluations, the
 //! real-time factor, and each run's largest test-mass position error
 //! against the validation's DOP853 arbiter (the absolute path in
-//! double-double at rtol 1e-24, `dfacs::validation::arbiter_state`).
+//! double-double at rtol 1e-24, `dfacs_core::validation::arbiter_state`).
 //!
 //! `cargo bench --bench simulation` also writes
 //! `target/tmp/simulation-bench.json`: the scenario as flat vectors (t0, x0,
@@ -19,14 +19,14 @@ use std::time::Instant;
 
 use common::thread_cpu_time;
 
-use dfacs::double_double::DoubleDouble;
-use dfacs::integrate::{
+use dfacs_core::double_double::DoubleDouble;
+use dfacs_core::integrate::{
     Adaptive, IntegrationError, Method, Stats, integrate_adaptive, integrate_rk4,
 };
-use dfacs::relative::RelativePath;
-use dfacs::state::{NX, STATE_BLOCKS};
-use dfacs::validation::scenario::{self, DAY, YEAR};
-use dfacs::validation::{RTOL, arbiter_state, relative_atol};
+use dfacs_core::plant::Plant;
+use dfacs_core::state::{NX, State};
+use dfacs_core::validation::scenario::{self, DAY, YEAR};
+use dfacs_core::validation::{RTOL, arbiter_state, relative_atol};
 use serde_json::json;
 
 /// Timed repeats of each run; the median is reported.
@@ -66,15 +66,14 @@ fn timed(repeats: usize, mut run: impl FnMut() -> Outcome) -> Result<Timed, Inte
     })
 }
 
-/// The largest position difference [m] over the two test masses.
+/// The largest position difference [m] over the test masses.
 fn tm_position_error(a: &[f64; NX], b: &[f64; NX]) -> f64 {
-    STATE_BLOCKS
-        .iter()
-        .filter(|blk| blk.name == "r_M1" || blk.name == "r_M2")
-        .map(|blk| {
-            blk.range
-                .clone()
-                .map(|i| (a[i] - b[i]).powi(2))
+    let (a, b) = (State::from_flat(a), State::from_flat(b));
+    a.tm.iter()
+        .zip(&b.tm)
+        .map(|(a, b)| {
+            (0..3)
+                .map(|i| (a.r_m[i] - b.r_m[i]).powi(2))
                 .sum::<f64>()
                 .sqrt()
         })
@@ -84,8 +83,8 @@ fn tm_position_error(a: &[f64; NX], b: &[f64; NX]) -> f64 {
 fn adaptive(method: Method, rtol: f64, span: f64) -> Outcome {
     let params = scenario::params();
     let x0 = scenario::initial_state(&params);
-    let settings = Adaptive::new(rtol, relative_atol(rtol));
-    let mut system = RelativePath::new(&params, scenario::inputs());
+    let settings = Adaptive::new(rtol, relative_atol(rtol)?);
+    let mut system = Plant::new(&params, scenario::inputs());
     integrate_adaptive(
         &mut system,
         method,
@@ -101,7 +100,7 @@ fn adaptive(method: Method, rtol: f64, span: f64) -> Outcome {
 fn rk4(span: f64) -> Outcome {
     let params = scenario::params();
     let x0 = scenario::initial_state(&params);
-    let mut system = RelativePath::new(&params, scenario::inputs());
+    let mut system = Plant::new(&params, scenario::inputs());
     integrate_rk4(&mut system, 0.0, x0, span, RK4_STEP, |_, _| {})
 }
 
@@ -167,7 +166,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "rk4": { "step": RK4_STEP, "span": YEAR, "repeats": REPEATS, "rust": figures(&rk4_year) },
         "adaptive": {
             "rtol": RTOL,
-            "atol": relative_atol(RTOL).to_vec(),
+            "atol": relative_atol(RTOL)?.to_vec(),
             "span": DAY,
             "repeats": REPEATS,
             "rust": figures(&dopri_day),

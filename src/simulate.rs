@@ -1,475 +1,434 @@
-//! The simulation driver: integrates the relative model (the generated code)
-//! with its inputs from t = 0 over a span, holds a sampled control law
-//! between its sample instants, and records the state at the output times.
-//!
-//! Segments: the integrator restarts at every sample instant of the control
-//! law, where the law is evaluated once from the accepted state and u is
-//! held until the next instant; it is never evaluated inside stages. RK4
-//! also restarts at every output time (it has no dense output) and takes
-//! equal steps of at most `step` in between. Disturbance models follow the
-//! state and are evaluated wherever f is; sampled noise is drawn at the
-//! sample instants and held with u.
+//! `dfacs simulate` and `dfacs scenario`: from scenario to run folder, with
+//! the progress bar, the interrupt handler and the summary.
 
-use std::fmt;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
 
-use dfacs_generated as generated;
-
-use crate::inputs::{ControlLaw, DisturbanceModel, ZeroOrderHold};
-use crate::integrate::{
-    Adaptive, IntegrationError, Method, OdeSystem, Stats, integrate_adaptive, integrate_rk4,
+use dfacs_analysis::closed_loop::{ControllerRecord, analyse, excursions};
+use dfacs_analysis::control::design::{Design, design};
+use dfacs_analysis::control::lqg::Lqg;
+use dfacs_core::inputs::{ControlLaw, ZeroOrderHold};
+use dfacs_core::residual::ResidualLog;
+use dfacs_core::simulate::{
+    ControlInput, Outcome, Sample, SampledNoise, Simulation, gap_exits, simulate_until,
 };
-use crate::params::{NP, Params};
-use crate::relative::normalize_quaternions;
-use crate::state::{NU, NW, NX, STATE_BLOCKS};
+use dfacs_core::state::State;
+use dfacs_io::closed_loop::{write_controller, write_log, write_spectra};
+use dfacs_io::output::{self, FileNote, RunFolder, RunRecord, Status, Work};
+use dfacs_io::plots;
+use dfacs_io::scenario::{DisturbanceSpec, Law, Resolved, Scenario, TAIJI_DEFAULT_TOML};
 
-/// How the state is integrated.
-#[derive(Clone, Debug, PartialEq)]
-pub enum Integrator {
-    /// RK4, equal steps of at most `step` [s] between consecutive output
-    /// and sample instants.
-    Rk4 { step: f64 },
-    /// An adaptive embedded pair.
-    Adaptive {
-        method: Method,
-        settings: Box<Adaptive<NX>>,
-    },
+use crate::failure::Failure;
+use crate::progress::Progress;
+
+/// `dfacs simulate`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct SimulateArgs {
+    /// The scenario (TOML). Without one, the embedded Taiji default, which
+    /// `dfacs scenario --print-default` writes out as a start.
+    pub scenario: Option<PathBuf>,
+    /// The run folder [default: runs/NAME, NAME from the scenario].
+    #[arg(long, short)]
+    pub output: Option<PathBuf>,
+    /// No progress bar and no summary (warnings and errors still go to stderr).
+    #[arg(long, short)]
+    pub quiet: bool,
 }
 
-/// Where u comes from.
-pub enum ControlInput {
-    /// u = 0.
-    None,
-    /// The law evaluated at every evaluation of f (a law without memory).
-    Continuous(Box<dyn ControlLaw>),
-    /// The law sampled and held.
-    Sampled(ZeroOrderHold<Box<dyn ControlLaw>>),
+/// `dfacs scenario`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct ScenarioArgs {
+    /// Write the embedded default scenario, commented, to stdout.
+    #[arg(long, required = true)]
+    pub print_default: bool,
 }
 
-/// Random inputs drawn at each control sample and held until the next:
-/// actuator noise added to u, external noise added to w.
-pub trait SampledNoise {
-    fn draw(&mut self) -> ([f64; NU], [f64; NW]);
+/// `dfacs scenario --print-default`.
+pub fn print_default(_args: &ScenarioArgs) -> Result<(), Failure> {
+    crate::print(TAIJI_DEFAULT_TOML)
 }
 
-/// What one control sample applies until the next, for callers that log
-/// it: the state at the instant, the held u (noise included) and w there.
-pub struct Sample<'a> {
-    pub t: f64,
-    pub x: &'a [f64; NX],
-    pub u: &'a [f64; NU],
-    pub w: &'a [f64; NW],
-}
+/// Set by the first SIGINT (Ctrl-C): the run stops after its current step.
+static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 
-/// One run to make.
-pub struct Simulation<'a> {
-    pub params: &'a Params,
-    pub x0: [f64; NX],
-    /// Simulated time from t = 0 [s].
-    pub span: f64,
-    /// Output rows at `k * output_interval` and at the span's end [s].
-    pub output_interval: f64,
-    pub integrator: Integrator,
-    pub control: ControlInput,
-    pub disturbances: &'a dyn DisturbanceModel,
-    /// Noise held with the samples of a sampled control law.
-    pub noise: Option<&'a mut dyn SampledNoise>,
-    /// Called at every control sample.
-    pub on_sample: Option<&'a mut dyn FnMut(&Sample<'_>)>,
-}
-
-/// The state at the output times.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct History {
-    pub t: Vec<f64>,
-    pub x: Vec<[f64; NX]>,
-}
-
-impl History {
-    fn push(&mut self, t: f64, x: &[f64; NX]) {
-        self.t.push(t);
-        self.x.push(*x);
-    }
-}
-
-/// What a run produced.
-pub struct Outcome {
-    /// The rows up to the end, or up to the failure.
-    pub history: History,
-    /// Work summed over all segments.
-    pub stats: Stats,
-    /// Times the control law was sampled.
-    pub samples: u64,
-    /// Why the run stopped before the end of the span, if it did.
-    pub error: Option<RunError>,
-}
-
-/// Why a run stopped before the end of its span.
-#[derive(Clone, Debug, PartialEq)]
-pub enum RunError {
-    /// The integrator stopped: non-finite state, step-size collapse,
-    /// interrupt, ...
-    Integration(IntegrationError),
-    /// An input entry was NaN or infinite in the last step, and the
-    /// integrator then stopped with `then`.
-    NonFiniteInput {
-        t: f64,
-        /// The entry, `u.F_T.2` or `w.tau_D1`.
-        entry: String,
-        value: f64,
-        /// What produced it: the control law or the disturbance models.
-        source: &'static str,
-        then: IntegrationError,
-    },
-}
-
-impl RunError {
-    /// Whether the run was interrupted rather than failed.
-    pub fn is_interrupt(&self) -> bool {
-        matches!(
-            self,
-            RunError::Integration(IntegrationError::Interrupted { .. })
-        )
-    }
-}
-
-impl fmt::Display for RunError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            RunError::Integration(e) => e.fmt(f),
-            RunError::NonFiniteInput {
-                t,
-                entry,
-                value,
-                source,
-                then,
-            } => write!(
-                f,
-                "input {entry} from the {source} is {value} at t = {t} s; then {then}"
-            ),
+/// The first SIGINT stops the run cleanly; a second one ends the process at
+/// once (the folder keeps its INCOMPLETE marker).
+fn handle_interrupts() -> Result<(), Failure> {
+    ctrlc::try_set_handler(|| {
+        if INTERRUPTED.swap(true, Ordering::Relaxed) {
+            std::process::exit(i32::from(crate::failure::INTERRUPTED));
         }
-    }
+    })
+    .map_err(|e| Failure::failed(format!("cannot install the interrupt handler: {e}")))
 }
 
-impl std::error::Error for RunError {}
-
-/// Output and sample instants closer than this fraction of their interval
-/// are one instant (k T and j dt round differently).
-const SAME_INSTANT: f64 = 1e-9;
-
-/// The output times: `k * interval` up to `span`, and `span` itself.
-pub fn output_times(span: f64, interval: f64) -> Vec<f64> {
-    let tol = SAME_INSTANT * interval;
-    let mut times: Vec<f64> = (0u64..)
-        // u64 -> f64 is exact below 2^53 rows.
-        .map(|k| k as f64 * interval)
-        .take_while(|t| *t < span - tol)
-        .collect();
-    times.push(span);
-    times
-}
-
-/// The relative model closed with its inputs.
-struct Plant<'a> {
-    params: &'a Params,
-    /// Flattened once per run rather than per evaluation.
-    flat: [f64; NP],
-    control: &'a mut ControlInput,
-    disturbances: &'a dyn DisturbanceModel,
-    /// The sampled noise held now, added to u and w.
-    held_noise: ([f64; NU], [f64; NW]),
-    /// The non-finite input of the latest evaluation at a finite state, if
-    /// it had one. f is NaN there, so the integrator stops or rejects the
-    /// step; a later evaluation at a finite state (a smaller retry) clears
-    /// it, so a failing run reports the input that spoilt its last step.
-    fault: Option<InputFault>,
-    stop: &'a AtomicBool,
-}
-
-/// A non-finite input entry: (t, entry, value, source).
-type InputFault = (f64, String, f64, &'static str);
-
-/// The first non-finite entry of an input vector, as a fault at `t`.
-fn non_finite_input(
-    t: f64,
-    values: &[f64],
-    vector: &str,
-    names: &[&str],
-    source: &'static str,
-) -> Option<InputFault> {
-    let i = values.iter().position(|v| !v.is_finite())?;
-    let entry = format!("{vector}.{}", names.get(i).copied().unwrap_or("?"));
-    Some((t, entry, values[i], source))
-}
-
-impl Plant<'_> {
-    /// u and w at (t, x).
-    fn inputs(&mut self, t: f64, x: &[f64; NX]) -> ([f64; NU], [f64; NW]) {
-        let mut u = match self.control {
-            ControlInput::None => [0.0; NU],
-            ControlInput::Continuous(law) => law.control(t, x),
-            ControlInput::Sampled(hold) => *hold.held(),
-        };
-        let mut w = self.disturbances.disturbance(t, x, self.params);
-        let (du, dw) = &self.held_noise;
-        u.iter_mut().zip(du).for_each(|(v, d)| *v += d);
-        w.iter_mut().zip(dw).for_each(|(v, d)| *v += d);
-        (u, w)
-    }
-
-    /// Samples the law (and draws the noise) at instant t.
-    fn sample(
-        &mut self,
-        t: f64,
-        x: &[f64; NX],
-        noise: &mut Option<&mut dyn SampledNoise>,
-        on_sample: &mut Option<&mut dyn FnMut(&Sample<'_>)>,
-    ) {
-        if let ControlInput::Sampled(hold) = &mut self.control {
-            hold.sample(t, x);
+/// The control input the driver flies, and the design behind an LQG law.
+fn control_input(
+    law: Law,
+    resolved: &Resolved,
+    origin: &str,
+) -> Result<(ControlInput, Option<Design>), Failure> {
+    Ok(match law {
+        Law::None => (ControlInput::None, None),
+        Law::Feedback {
+            law,
+            period: Some(period),
+        } => (
+            ControlInput::Sampled(ZeroOrderHold::new(law as Box<dyn ControlLaw>, period)),
+            None,
+        ),
+        Law::Feedback { law, period: None } => (ControlInput::Continuous(law), None),
+        Law::Lqg(spec) => {
+            // A design that fails is a scenario the linear model refuses.
+            let d = design(&resolved.params, &spec)
+                .map_err(|e| Failure::input(format!("{origin}: controller: {e}")))?;
+            let law = Box::new(Lqg::new(d.clone())) as Box<dyn ControlLaw>;
+            (
+                ControlInput::Sampled(ZeroOrderHold::new(law, spec.sample_period)),
+                Some(d),
+            )
         }
-        if let Some(noise) = noise {
-            self.held_noise = noise.draw();
+    })
+}
+
+/// `dfacs simulate`: runs the scenario and writes its run folder.
+pub fn run(args: &SimulateArgs) -> Result<(), Failure> {
+    let (origin, scenario) = match &args.scenario {
+        Some(path) => {
+            let origin = path.display().to_string();
+            let text = std::fs::read_to_string(path)
+                .map_err(|e| Failure::input(format!("cannot read {origin}: {e}")))?;
+            let scenario = Scenario::parse(&text, &origin);
+            (origin, scenario)
         }
-        if let Some(log) = on_sample {
-            let (u, w) = self.inputs(t, x);
-            log(&Sample { t, x, u: &u, w: &w });
-        }
-    }
-}
-
-impl OdeSystem<f64, NX> for Plant<'_> {
-    fn derivative(&mut self, t: f64, x: &[f64; NX]) -> [f64; NX] {
-        let (u, w) = self.inputs(t, x);
-        // Inputs of a finite state only: a spoilt stage state is the
-        // integrator's to report.
-        if x.iter().all(|v| v.is_finite()) {
-            self.fault = non_finite_input(t, &u, "u", &dfacs_layout::names::U, "control law")
-                .or_else(|| {
-                    non_finite_input(t, &w, "w", &dfacs_layout::names::W, "disturbance models")
-                });
-            if self.fault.is_some() {
-                return [f64::NAN; NX];
-            }
-        }
-        let mut xdot = [0.0; NX];
-        generated::rhs(t, x, &u, &w, &self.flat, &mut xdot);
-        xdot
-    }
-
-    fn project(&self, x: &mut [f64; NX]) {
-        normalize_quaternions(x);
-    }
-
-    fn interrupted(&self) -> bool {
-        self.stop.load(Ordering::Relaxed)
-    }
-
-    fn entry_name(&self, i: usize) -> String {
-        dfacs_layout::names::X
-            .get(i)
-            .map_or(format!("x[{i}]"), |n| (*n).to_owned())
-    }
-}
-
-fn add(total: &mut Stats, s: Stats) {
-    total.rhs_evaluations += s.rhs_evaluations;
-    total.accepted += s.accepted;
-    total.rejected += s.rejected;
-}
-
-/// Runs `sim`; `progress` sees the simulated time as it advances.
-pub fn simulate(sim: Simulation<'_>, progress: &mut dyn FnMut(f64)) -> Outcome {
-    simulate_until(sim, progress, &AtomicBool::new(false))
-}
-
-/// [`simulate`], stopping after the step at which `stop` is found set (an
-/// interrupt) with [`IntegrationError::Interrupted`].
-pub fn simulate_until(
-    sim: Simulation<'_>,
-    progress: &mut dyn FnMut(f64),
-    stop: &AtomicBool,
-) -> Outcome {
-    let Simulation {
-        params,
-        x0,
-        span,
-        output_interval,
-        integrator,
-        mut control,
-        disturbances,
-        mut noise,
-        mut on_sample,
-    } = sim;
-    let outputs = output_times(span, output_interval);
-    let mut history = History::default();
-    let mut stats = Stats::default();
-    let mut samples = 0;
-    let (mut t, mut x) = (0.0, x0);
-    history.push(t, &x);
-    let period = match &control {
-        ControlInput::Sampled(hold) => Some(hold.period()),
-        _ => None,
+        None => ("embedded default".to_owned(), Scenario::taiji_default()),
     };
-    let tol = SAME_INSTANT * period.map_or(output_interval, |p| p.min(output_interval));
-    let mut plant = Plant {
-        params,
-        flat: params.to_flat(),
-        control: &mut control,
-        disturbances,
-        held_noise: ([0.0; NU], [0.0; NW]),
-        fault: None,
-        stop,
+    let bad = |e: dfacs_io::scenario::ScenarioError| Failure::input(e.to_string());
+    let scenario = scenario.map_err(bad)?;
+    let (resolved, inputs) = scenario.resolve(&origin).map_err(bad)?;
+    let (control, design) = control_input(inputs.law, &resolved, &origin)?;
+    let dir = args
+        .output
+        .clone()
+        .unwrap_or_else(|| Path::new("runs").join(folder_name(&resolved.name)));
+    let folder = RunFolder::create(&dir).map_err(|e| {
+        Failure::failed(format!(
+            "cannot create the run folder {}: {e}",
+            dir.display()
+        ))
+    })?;
+
+    let mut noise = inputs.noise;
+    let mut residual = ResidualLog::default();
+    let params = &resolved.params;
+    let mut log_sample = |s: &Sample<'_>| residual.record(s, params);
+    let sim = Simulation {
+        params: &resolved.params,
+        x0: inputs.x0,
+        span: resolved.span,
+        output_interval: resolved.output_interval,
+        integrator: inputs.integrator,
+        control,
+        disturbances: &inputs.disturbances,
+        noise: noise.as_mut().map(|n| n as &mut dyn SampledNoise),
+        on_sample: design
+            .is_some()
+            .then_some(&mut log_sample as &mut dyn FnMut(&Sample<'_>)),
     };
-    if period.is_some() {
-        plant.sample(t, &x, &mut noise, &mut on_sample);
-        samples += 1;
+    handle_interrupts()?;
+    let started = Instant::now();
+    let bar = Progress::new(&resolved.name, args.quiet);
+    let span = resolved.span;
+    let progress = &mut |t: f64| {
+        let rate = t / started.elapsed().as_secs_f64().max(1e-9);
+        bar.set(
+            &format!("t {t:.0} / {span:.0} s, {rate:.0}x real time,"),
+            t / span,
+        );
+    };
+    let outcome = simulate_until(sim, progress, &INTERRUPTED);
+    bar.finish();
+    let wall = started.elapsed();
+
+    let mut warnings: Vec<String> = resolved.notes.clone();
+    for exit in gap_exits(&outcome.history, &resolved.housing.gap) {
+        warnings.push(format!(
+            "TM{} left its housing gap along {} by t = {} s, the first output beyond it \
+             (offset {:.3e} m, gap {:.1e} m): the model has no contact, so its later \
+             states are not physical",
+            exit.tm + 1,
+            ["x", "y", "z"][exit.axis],
+            exit.t,
+            exit.offset,
+            resolved.housing.gap[exit.axis],
+        ));
     }
-    let (mut next_sample, mut next_output) = (1u64, 1usize);
-    // Adaptive restarts begin from the previous segment's steps.
-    let mut step_guess: Option<f64> = None;
+    for w in &warnings {
+        eprintln!("dfacs: warning: {w}");
+    }
+    let status = match &outcome.error {
+        None => Status::Complete,
+        Some(e) if e.is_interrupt() => Status::Interrupted(e.to_string()),
+        Some(e) => Status::Failed(e.to_string()),
+    };
+    write_folder(
+        &folder,
+        &origin,
+        &resolved,
+        &outcome,
+        &warnings,
+        status.clone(),
+        wall,
+    )
+    .map_err(|e| Failure::failed(format!("cannot write {}: {e}", dir.display())))?;
+    match status {
+        Status::Complete => {}
+        Status::Failed(why) => {
+            let _ = folder.mark_incomplete(&format!("the run failed: {why}\n"));
+            return Err(Failure::failed(format!(
+                "the run failed: {why}; the history up to there is in {}",
+                dir.display()
+            )));
+        }
+        Status::Interrupted(why) => {
+            let _ = folder.mark_incomplete(&format!("the run was {why}\n"));
+            return Err(Failure::new(
+                dfacs_core::Kind::Interrupted,
+                format!(
+                    "the run was {why}; the history up to there is in {}",
+                    dir.display()
+                ),
+            ));
+        }
+    }
+    // Only a complete run's log makes spectra that can be read as whole.
+    let closed_loop = match &design {
+        Some(design) => {
+            write_closed_loop(folder.dir(), design, &residual, &resolved.housing.gap)
+                .map_err(|e| Failure::failed(format!("cannot write {}: {e}", dir.display())))?
+        }
+        None => String::new(),
+    };
+    folder
+        .complete()
+        .map_err(|e| Failure::failed(format!("cannot finish {}: {e}", dir.display())))?;
+    if !args.quiet {
+        crate::print(&format!(
+            "{}{closed_loop}",
+            summary(&origin, &resolved, &outcome, &warnings, wall, &dir)
+        ))?;
+    }
+    Ok(())
+}
 
-    while t < span {
-        let sample_at = match &plant.control {
-            ControlInput::Sampled(hold) => Some(hold.instant(next_sample)),
-            _ => None,
-        }
-        .filter(|s| *s < span - tol);
-        let mut end = sample_at.unwrap_or(span);
-        if let Integrator::Rk4 { .. } = integrator {
-            end = end.min(outputs.get(next_output).copied().unwrap_or(span));
-        }
-        // An output within rounding of the sample instant is that instant.
-        if let Some(s) = sample_at
-            && (end - s).abs() <= tol
-        {
-            end = s;
-        }
-        // The outputs this segment reaches, the last one snapped to its end.
-        let mut seg_outputs = Vec::new();
-        while next_output < outputs.len() && outputs[next_output] <= end + tol {
-            seg_outputs.push(outputs[next_output].min(end));
-            next_output += 1;
-        }
-
-        let result = match &integrator {
-            Integrator::Rk4 { step } => {
-                let length = end - t;
-                let n = ((length / step) * (1.0 - 1e-12)).ceil().max(1.0);
-                // A hair above length/n, so that the n-th step lands on `end`
-                // rather than leaving a sliver of rounding.
-                let h = length / n * (1.0 + 4.0 * f64::EPSILON);
-                integrate_rk4(&mut plant, t, x, end, h, |_, _| {}).map(|(x_end, s)| {
-                    if seg_outputs.last() == Some(&end) {
-                        history.push(end, &x_end);
-                    }
-                    (x_end, s)
-                })
-            }
-            Integrator::Adaptive { method, settings } => {
-                let mut settings = (**settings).clone();
-                settings.initial_step = step_guess.map(|h| h.min(settings.max_step));
-                integrate_adaptive(
-                    &mut plant,
-                    *method,
-                    &settings,
-                    t,
-                    x,
-                    end,
-                    &seg_outputs,
-                    |tau, x_tau| {
-                        history.push(tau, x_tau);
-                        progress(tau);
-                    },
+/// Writes the closed-loop files into `dir` (the spectra only when the run
+/// is long enough for one); returns the summary lines.
+fn write_closed_loop(
+    dir: &Path,
+    design: &Design,
+    log: &ResidualLog,
+    gap: &[f64; 3],
+) -> Result<String, Box<dyn std::error::Error>> {
+    use std::fmt::Write as _;
+    let record = ControllerRecord::new(design);
+    write_controller(&dir.join("controller.json"), &record)?;
+    write_log(&dir.join("residual.npz"), log)?;
+    let mut summary = String::new();
+    let largest = design.closed_loop.last().map_or(0.0, |z| z.norm());
+    writeln!(
+        summary,
+        "  LQG: {} closed-loop poles, largest modulus {largest:.6}",
+        design.closed_loop.len()
+    )?;
+    if let Some(((pm, pm_loop), (gm, gm_loop))) = record.worst_margins() {
+        writeln!(
+            summary,
+            "  smallest margins: phase {pm:.1} deg ({pm_loop}), gain {gm:.1} dB ({gm_loop})"
+        )?;
+    }
+    for (tm, e) in excursions(log, gap).iter().enumerate() {
+        writeln!(
+            summary,
+            "  TM{} largest excursion: ({:.3e}, {:.3e}, {:.3e}) m; {:.2e} of the gap along {}",
+            tm + 1,
+            e.offset[0],
+            e.offset[1],
+            e.offset[2],
+            e.share_of_gap,
+            ["x", "y", "z"][e.axis]
+        )?;
+    }
+    let rate = 1.0 / design.spec.sample_period;
+    match analyse(log, rate) {
+        Ok(report) => {
+            write_spectra(&dir.join("asd.csv"), &report)?;
+            plots::asd::write_plot(dir, &report)?;
+            let line = |name: &str, b: &dfacs_analysis::closed_loop::BandFigures| {
+                format!(
+                    "  TM1 {name} ASD over 0.1-30 mHz: median {:.2}x, largest {:.2}x the requirement (at {:.2e} Hz)\n",
+                    b.median_ratio, b.max_ratio, b.at_hz
                 )
-            }
-        };
-        let (x_end, s) = match result {
-            Ok(r) => r,
-            Err(e) => {
-                // A bad input is the likely cause of what the integrator saw.
-                let error = match plant.fault.take() {
-                    Some((t, entry, value, source))
-                        if !matches!(e, IntegrationError::Interrupted { .. }) =>
-                    {
-                        RunError::NonFiniteInput {
-                            t,
-                            entry,
-                            value,
-                            source,
-                            then: e,
-                        }
-                    }
-                    _ => RunError::Integration(e),
-                };
-                return Outcome {
-                    history,
-                    stats,
-                    samples,
-                    error: Some(error),
-                };
-            }
-        };
-        add(&mut stats, s);
-        // Twice the mean step, the growth the step control allows after a
-        // clean segment; without it restarts never regrow the step.
-        #[allow(clippy::cast_precision_loss)]
-        let mean_step = (end - t) / s.accepted.max(1) as f64;
-        step_guess = Some(if s.rejected == 0 {
-            2.0 * mean_step
-        } else {
-            mean_step
-        });
-        t = end;
-        x = x_end;
-        if sample_at == Some(end) {
-            plant.sample(t, &x, &mut noise, &mut on_sample);
-            samples += 1;
-            next_sample += 1;
+            };
+            summary += &line("residual", &report.total_band);
+            summary += &line("coupling", &report.coupling_band);
         }
-        progress(t);
+        Err(e) => writeln!(summary, "  no spectrum: {e}")?,
     }
-    Outcome {
-        history,
-        stats,
-        samples,
-        error: None,
+    Ok(summary)
+}
+
+/// A folder name from a scenario name: letters, digits, `-`, `_`, `.`.
+fn folder_name(name: &str) -> String {
+    let clean: String = name
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || "-_.".contains(c) {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    if clean.trim_matches('.').is_empty() {
+        "run".to_owned()
+    } else {
+        clean
     }
 }
 
-/// The first time a test mass is farther from its housing centre than the
-/// gap along one ORF axis.
-#[derive(Clone, Debug, PartialEq)]
-pub struct GapExit {
-    /// 0 for TM_1, 1 for TM_2.
-    pub tm: usize,
-    /// 0, 1, 2 for x, y, z.
-    pub axis: usize,
-    /// First output time beyond the gap [s].
-    pub t: f64,
-    /// The offset there [m].
-    pub offset: f64,
+#[allow(clippy::too_many_arguments)]
+fn write_folder(
+    folder: &RunFolder,
+    origin: &str,
+    resolved: &Resolved,
+    outcome: &Outcome,
+    warnings: &[String],
+    status: Status,
+    wall: Duration,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let history = &outcome.history;
+    // The history of a run that stopped early is named so, lest a copy of it
+    // pass for a whole run.
+    let stem = match status {
+        Status::Complete => "history",
+        Status::Failed(_) | Status::Interrupted(_) => "history.incomplete",
+    };
+    let (csv, npz) = (format!("{stem}.csv"), format!("{stem}.npz"));
+    output::write_csv(&folder.path(&csv), history)?;
+    output::write_npz(&folder.path(&npz), history)?;
+    let note = |file: &str, holds: &str| FileNote {
+        file: file.to_owned(),
+        holds: holds.to_owned(),
+    };
+    let nx = dfacs_core::state::NX;
+    let record = RunRecord {
+        program: env!("CARGO_PKG_NAME"),
+        version: env!("CARGO_PKG_VERSION"),
+        model: output::model_hash(),
+        origin,
+        status,
+        scenario: resolved,
+        work: Work {
+            rows: history.t.len(),
+            end_time: history.t.last().copied().unwrap_or(0.0),
+            rhs_evaluations: outcome.stats.rhs_evaluations,
+            accepted_steps: outcome.stats.accepted,
+            rejected_steps: outcome.stats.rejected,
+            control_samples: outcome.samples,
+            wall_seconds: wall.as_secs_f64(),
+        },
+        warnings,
+        files: vec![
+            note(
+                &csv,
+                &format!("t and the {nx} states per output row; header `name [unit]`"),
+            ),
+            note(
+                &npz,
+                &format!("`t` (N,) [s] and `x` (N, {nx}), columns as in `columns`"),
+            ),
+            note("*.png, *.svg", &plots::figure_stems().join(", ")),
+        ],
+        columns: output::columns(),
+    };
+    record.write(&folder.path("run.json"))?;
+    plots::render(folder.dir(), history, &resolved.params)?;
+    Ok(())
 }
 
-/// Each test mass's first exit from its gap (`gap` per ORF axis), if any.
-pub fn gap_exits(history: &History, gap: &[f64; 3]) -> Vec<GapExit> {
-    let mut exits = Vec::new();
-    for (tm, name) in ["r_M1", "r_M2"].into_iter().enumerate() {
-        let Some(block) = STATE_BLOCKS.iter().find(|b| b.name == name) else {
-            continue;
-        };
-        let first = history.t.iter().zip(&history.x).find_map(|(t, x)| {
-            (0..3).find_map(|axis| {
-                let offset = x[block.range.start + axis];
-                (offset.abs() > gap[axis]).then_some(GapExit {
-                    tm,
-                    axis,
-                    t: *t,
-                    offset,
-                })
+fn summary(
+    origin: &str,
+    r: &Resolved,
+    outcome: &Outcome,
+    warnings: &[String],
+    wall: Duration,
+    dir: &Path,
+) -> String {
+    let method = match (&r.integrator.step, &r.integrator.rtol) {
+        (Some(h), _) => format!("rk4, steps of at most {h} s"),
+        (None, Some(rtol)) => {
+            format!("{:?} with rtol {rtol:e}", r.integrator.method).to_lowercase()
+        }
+        (None, None) => format!("{:?}", r.integrator.method).to_lowercase(),
+    };
+    let control = match (&r.control, &r.controller) {
+        (_, Some(c)) => format!("LQG controller sampled every {} s", c.sample_period),
+        (None, None) => "no control".to_owned(),
+        (Some(c), None) => match c.sample_period {
+            Some(t) => format!("control sampled every {t} s"),
+            None => "continuous control".to_owned(),
+        },
+    };
+    let disturbances = if r.disturbances.is_empty() {
+        "no disturbances".to_owned()
+    } else {
+        let kinds: Vec<&str> = r
+            .disturbances
+            .iter()
+            .map(|d| match d {
+                DisturbanceSpec::Constant { .. } => "constant",
+                DisturbanceSpec::Srp { .. } => "solar radiation pressure",
             })
-        });
-        exits.extend(first);
+            .collect();
+        format!("disturbances: {}", kinds.join(", "))
+    };
+    let s = &outcome.stats;
+    let secs = wall.as_secs_f64();
+    let mut out = format!(
+        "dfacs simulate: {} ({origin})\n  span {} s, {} rows every {} s; {method}; {control}; {disturbances}\n",
+        r.name,
+        r.span,
+        outcome.history.t.len(),
+        r.output_interval,
+    );
+    out += &format!(
+        "  {} steps ({} rejected), {} evaluations of f, {} control samples; {secs:.2} s wall, {:.0}x real time\n",
+        s.accepted,
+        s.rejected,
+        s.rhs_evaluations,
+        outcome.samples,
+        r.span / secs.max(1e-9),
+    );
+    if let Some(x) = outcome.history.x.last() {
+        for (i, tm) in State::from_flat(x).tm.iter().enumerate() {
+            out += &format!(
+                "  TM{} at the end: r_M = ({:.3e}, {:.3e}, {:.3e}) m\n",
+                i + 1,
+                tm.r_m[0],
+                tm.r_m[1],
+                tm.r_m[2]
+            );
+        }
     }
-    exits
+    out += &match warnings.len() {
+        0 => "  no warnings\n".to_owned(),
+        n => format!("  {n} warning(s), on stderr and in run.json\n"),
+    };
+    out += &format!(
+        "  wrote {}: history.csv, history.npz, run.json, {} (.png, .svg)\n",
+        dir.display(),
+        plots::figure_stems().join(", ")
+    );
+    out
 }

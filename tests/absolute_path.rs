@@ -5,15 +5,17 @@
 
 mod common;
 
+use common::NB;
 use common::dual::Dual;
 use common::random::{Regime, points};
 use common::{block_scaled_errors, round_trip_error};
-use dfacs::absolute::{derivative, to_absolute, to_relative};
-use dfacs::double_double::DoubleDouble;
-use dfacs::model::Model;
-use dfacs::real::Real;
-use dfacs::relative::ConstantInputs;
-use dfacs::state::{NX, STATE_BLOCKS};
+use dfacs_core::Real;
+use dfacs_core::absolute::{derivative, to_absolute, to_relative};
+use dfacs_core::blocks;
+use dfacs_core::double_double::DoubleDouble;
+use dfacs_core::inputs::ConstantInputs;
+use dfacs_core::model::Model;
+use dfacs_core::state::NX;
 
 /// d/dt to_relative(t, X(t)) along dX/dt = F(X): the exact directional
 /// derivative of the transform along (1, F), by dual numbers over `T`.
@@ -21,7 +23,7 @@ fn relative_rate<T: Real>(
     t: T,
     abs: &[T; NX],
     rate: &[T; NX],
-    p: &dfacs::params::Params,
+    p: &dfacs_core::params::Params<f64>,
 ) -> [f64; NX] {
     let abs_dual: [Dual<T>; NX] = core::array::from_fn(|i| Dual::new(abs[i], rate[i]));
     let rel = to_relative(Dual::new(t, T::one()), &abs_dual, p);
@@ -29,8 +31,8 @@ fn relative_rate<T: Real>(
 }
 
 /// Per block, the worst block-scaled residual of the relative model over points.
-fn residuals<T: Real>(regime: Regime, count: usize) -> [(f64, usize); 16] {
-    let mut worst = [(0.0, 0); 16];
+fn residuals<T: Real>(regime: Regime, count: usize) -> [(f64, usize); NB] {
+    let mut worst = [(0.0, 0); NB];
     for pt in points(0x0ab5, 2 * count)
         .into_iter()
         .filter(|pt| pt.regime == regime)
@@ -54,9 +56,9 @@ fn residuals<T: Real>(regime: Regime, count: usize) -> [(f64, usize); 16] {
     worst
 }
 
-fn print_residuals(label: &str, worst: &[(f64, usize); 16]) {
+fn print_residuals(label: &str, worst: &[(f64, usize); NB]) {
     println!("{label}: worst block-scaled residual per block");
-    for (b, (e, i)) in STATE_BLOCKS.iter().zip(worst) {
+    for (b, (e, i)) in blocks::X.iter().zip(worst) {
         println!("  {:<7} {e:.2e} (x[{i}])", b.name);
     }
 }
@@ -80,16 +82,27 @@ fn round_trip_in_double_double_is_exact_to_its_precision() {
     }
 }
 
+/// How far the generated f64 right-hand side may sit from the exact rate
+/// of the absolute flow, per block, relative to the block: the f64 rounding
+/// of the relative model. In v_s the tidal and frame terms cancel by up to
+/// about 86:1 (7e-14 seen); elsewhere a few ulps of the largest terms, up to
+/// 1.5e-14 in the exaggerated regime's OA rates. A wrong term in any block
+/// shows at 1e-6 or more.
+fn residual_bound(block: &dfacs_core::blocks::Block) -> f64 {
+    if block.name == "v_s" { 5e-13 } else { 1e-13 }
+}
+
 #[test]
 fn relative_model_is_the_derivative_of_the_absolute_flow() {
     for regime in [Regime::Realistic, Regime::Exaggerated] {
         let worst = residuals::<DoubleDouble>(regime, 50);
         print_residuals(&format!("double-double, {regime:?}"), &worst);
-        for (b, (e, i)) in STATE_BLOCKS.iter().zip(&worst) {
+        for (b, (e, i)) in blocks::X.iter().zip(&worst) {
             assert!(
-                *e <= 1e-12,
-                "{}: x[{i}] residual {e:e} of its block",
-                b.name
+                *e <= residual_bound(b),
+                "{}: x[{i}] residual {e:e} of its block, bound {:e}",
+                b.name,
+                residual_bound(b)
             );
         }
     }

@@ -7,9 +7,9 @@ mod common;
 
 use common::random::points;
 use common::{jacobian_error, max_block_scaled_error};
-use dfacs::model::dense_from_ccs;
-use dfacs::state::{NU, NW, NX};
 use dfacs_casadi_c::CasadiC;
+use dfacs_core::model::dense_from_ccs;
+use dfacs_core::state::{NU, NW, NX};
 use dfacs_generated as generated;
 use generated::rhs_and_jacobians as fused;
 use nalgebra::{DMatrix, SMatrix};

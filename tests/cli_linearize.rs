@@ -9,9 +9,10 @@ use std::process::Command;
 
 use common::assert_refusal;
 
-use dfacs::linear::discrete::zoh;
-use dfacs::linear::{OperatingPoint, linearize};
-use dfacs::params::Params;
+use dfacs_analysis::linear::NR;
+use dfacs_analysis::linear::discrete::zoh;
+use dfacs_analysis::linear::{OperatingPoint, linearize};
+use dfacs_core::params::Params;
 use nalgebra::DMatrix;
 use serde_json::Value;
 
@@ -78,12 +79,19 @@ fn writes_the_taiji_model_and_reports_it() {
     assert_eq!(matrix(&json["full"]["A"]), lin.full.a);
     assert_eq!(matrix(&json["full"]["T_pinv"]), lin.reduction.t_pinv);
     assert_eq!(vector(&json["operating_point"]["x"]), lin.point.x);
-    assert_eq!(json["states"][6]["name"], "dth_s.1");
-    assert_eq!(json["states"][6]["unit"], "rad");
-    assert_eq!(json["inputs"][18]["name"], "tau_1");
-    assert_eq!(json["inputs"][18]["unit"], "N m");
+    let dth_s = lin
+        .reduced
+        .states
+        .iter()
+        .position(|s| s.name == "dth_s.1")
+        .expect("dth_s");
+    assert_eq!(json["states"][dth_s]["name"], "dth_s.1");
+    assert_eq!(json["states"][dth_s]["unit"], "rad");
+    let tau_1 = dfacs_core::layout::index::u::TAU_1;
+    assert_eq!(json["inputs"][tau_1]["name"], "tau_1");
+    assert_eq!(json["inputs"][tau_1]["unit"], "N m");
     assert_eq!(json["params"]["m_S"], 422.7);
-    assert_eq!(json["modes"].as_array().map(Vec::len), Some(40));
+    assert_eq!(json["modes"].as_array().map(Vec::len), Some(NR));
 }
 
 /// Python reads `.npz` with numpy and `.mat` with scipy.io.loadmat; every

@@ -7,8 +7,10 @@ use std::io::Write;
 use std::process::{Command, Stdio};
 
 use common::{assert_refusal, load_vectors, max_block_scaled_error};
-use dfacs::params::Params;
-use dfacs::state::{NX, State};
+use dfacs_core::layout::index::x as at;
+use dfacs_core::params::Params;
+use dfacs_core::state::{NU, NW, NX, nominal};
+use dfacs_io::params::ParamsJson;
 use serde_json::{Value, json};
 
 /// Runs `dfacs rhs` on `input`; returns (exit code, stdout, stderr).
@@ -35,7 +37,7 @@ fn run(input: &str) -> (i32, String, String) {
 }
 
 fn nominal_x() -> Vec<f64> {
-    State::nominal(&Params::taiji()).to_array().to_vec()
+    nominal(&Params::taiji()).to_flat().to_vec()
 }
 
 fn array(v: &Value) -> Vec<f64> {
@@ -57,13 +59,13 @@ fn both_models_reproduce_the_vectors_through_the_program() {
         for model in ["generated", "reference"] {
             let request = json!({
                 "t": v.t, "x": v.x.to_vec(), "u": v.u.to_vec(), "w": v.w.to_vec(),
-                "params": serde_json::to_value(&v.params).expect("params serialise"),
+                "params": serde_json::to_value(ParamsJson(&v.params)).expect("params serialise"),
                 "model": model,
             });
             let (code, stdout, stderr) = run(&request.to_string());
             assert_eq!(code, 0, "{stderr}");
             let response: Value = serde_json::from_str(&stdout).expect("JSON out");
-            let xdot: [f64; NX] = array(&response["xdot"]).try_into().expect("43 entries");
+            let xdot: [f64; NX] = array(&response["xdot"]).try_into().expect("NX entries");
             let (e, block, _) = max_block_scaled_error(&xdot, &v.xdot);
             assert!(e <= 1e-12, "{} ({model}): {block} off by {e:e}", v.label);
             assert!(response.get("jac_x").is_none());
@@ -77,17 +79,17 @@ fn defaults_and_jacobian_shapes() {
     let (code, stdout, stderr) = run(&request.to_string());
     assert_eq!(code, 0, "{stderr}");
     let response: Value = serde_json::from_str(&stdout).expect("JSON out");
-    for (name, cols) in [("jac_x", 43), ("jac_u", 20), ("jac_w", 20)] {
+    for (name, cols) in [("jac_x", NX), ("jac_u", NU), ("jac_w", NW)] {
         let rows = response[name].as_array().expect("rows");
-        assert_eq!(rows.len(), 43);
+        assert_eq!(rows.len(), NX);
         assert!(
             rows.iter()
                 .all(|r| r.as_array().map(Vec::len) == Some(cols))
         );
     }
-    // dr_s/dt = v_s: row 0 of df/dx is e_3 (the v_s.1 column).
-    let row0 = array(&response["jac_x"][0]);
-    assert_eq!(row0[3], 1.0);
+    // dr_s/dt = v_s: the r_s.1 row of df/dx is the unit vector of v_s.1.
+    let row0 = array(&response["jac_x"][at::R_S_1]);
+    assert_eq!(row0[at::V_S_1], 1.0);
     assert_eq!(row0.iter().filter(|v| **v != 0.0).count(), 1);
     // A partial override changes only what it names: a heavier spacecraft
     // halves the thrust acceleration d(dv_s)/dF_T.
@@ -96,8 +98,9 @@ fn defaults_and_jacobian_shapes() {
         "params": {"m_S": 2.0 * Params::taiji().m_s, "assemblies": [{}, {"k_p": 0.5}]}});
     let b: Value = serde_json::from_str(&run(&base.to_string()).1).expect("JSON out");
     let h: Value = serde_json::from_str(&run(&heavy.to_string()).1).expect("JSON out");
-    let (db, dh) = (array(&b["jac_u"][3]), array(&h["jac_u"][3]));
-    assert!(db[0] != 0.0 && (dh[0] - db[0] / 2.0).abs() <= 1e-15 * db[0].abs());
+    let (db, dh) = (array(&b["jac_u"][at::V_S_1]), array(&h["jac_u"][at::V_S_1]));
+    let f_t = dfacs_core::layout::index::u::F_T_1;
+    assert!(db[f_t] != 0.0 && (dh[f_t] - db[f_t] / 2.0).abs() <= 1e-15 * db[f_t].abs());
 }
 
 #[test]
@@ -131,15 +134,15 @@ fn wrong_lengths_are_refused() {
     x.pop();
     assert_refused(
         &json!({"t": 0, "x": x}).to_string(),
-        "x: expected 43 entries, got 42",
+        &format!("x: expected {NX} entries, got {}", NX - 1),
     );
     assert_refused(
-        &json!({"t": 0, "x": nominal_x(), "u": vec![0.0; 19]}).to_string(),
-        "u: expected 20",
+        &json!({"t": 0, "x": nominal_x(), "u": vec![0.0; NU - 1]}).to_string(),
+        &format!("u: expected {NU}"),
     );
     assert_refused(
-        &json!({"t": 0, "x": nominal_x(), "w": vec![0.0; 21]}).to_string(),
-        "w: expected 20",
+        &json!({"t": 0, "x": nominal_x(), "w": vec![0.0; NW + 1]}).to_string(),
+        &format!("w: expected {NW}"),
     );
     assert_refused(
         &json!({"t": 0, "x": nominal_x(), "params": {"assemblies": [{}]}}).to_string(),
@@ -156,7 +159,7 @@ fn non_finite_numbers_are_refused() {
     // JSON has no NaN; a number beyond binary64 is the way in.
     let x: Vec<String> = nominal_x().iter().map(|v| format!("{v:e}")).collect();
     let mut bad = x.clone();
-    bad[7] = "1e999".into();
+    bad[at::Q_S_1] = "1e999".into();
     assert_refused(&format!("{{\"t\": 0, \"x\": [{}]}}", bad.join(",")), "x");
     assert_refused(
         &format!("{{\"t\": 1e400, \"x\": [{}]}}", x.join(",")),
@@ -190,10 +193,10 @@ fn unphysical_parameters_are_refused() {
 #[test]
 fn zero_quaternions_and_non_finite_results_are_refused() {
     let mut x = nominal_x();
-    x[19..23].fill(0.0);
+    x[at::Q_M1..at::Q_M1 + 4].fill(0.0);
     assert_refused(&json!({"t": 0, "x": x}).to_string(), "x.q_M1");
     // A spacecraft 1e300 m from the centre overflows the gravity terms.
     let mut x = nominal_x();
-    x[0] = 1e300;
+    x[at::R_S_1] = 1e300;
     assert_refused(&json!({"t": 0, "x": x}).to_string(), "non-finite");
 }

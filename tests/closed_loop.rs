@@ -6,19 +6,21 @@
 
 mod common;
 
-use dfacs::control::design::{DESIGN_STATES, Design, LqgSpec, ND, design};
-use dfacs::control::lqg::Lqg;
-use dfacs::control::margins::loop_margins;
-use dfacs::control::riccati::solve_dare;
-use dfacs::inputs::{ConstantDisturbance, Disturbances, ZeroOrderHold};
-use dfacs::integrate::{Adaptive, Method};
-use dfacs::linear::discrete::zoh;
-use dfacs::linear::{OperatingPoint, linearize};
-use dfacs::params::Params;
-use dfacs::residual::{ResidualLog, analyse};
-use dfacs::scenario::{Scenario, default_atol};
-use dfacs::simulate::{ControlInput, Integrator, Sample, SampledNoise, Simulation, simulate};
-use dfacs::state::{NW, NX, STATE_BLOCKS};
+use dfacs_analysis::closed_loop::analyse;
+use dfacs_analysis::control::design::{Design, LqgSpec, design};
+use dfacs_analysis::control::lqg::Lqg;
+use dfacs_analysis::control::margins::loop_margins;
+use dfacs_analysis::control::riccati::solve_dare;
+use dfacs_analysis::linear::discrete::zoh;
+use dfacs_analysis::linear::{OperatingPoint, linearize};
+use dfacs_core::blocks;
+use dfacs_core::inputs::{ConstantDisturbance, Disturbances, ZeroOrderHold};
+use dfacs_core::integrate::{Adaptive, Method};
+use dfacs_core::params::Params;
+use dfacs_core::residual::ResidualLog;
+use dfacs_core::simulate::{ControlInput, Integrator, Sample, SampledNoise, Simulation, simulate};
+use dfacs_core::state::{Disturbance, NW, NX};
+use dfacs_io::scenario::{Law, Scenario, default_atol};
 use nalgebra::{Complex, DMatrix, DVector};
 
 const SCENARIO: &str = include_str!("../scenarios/taiji-closed-loop.toml");
@@ -56,7 +58,8 @@ fn the_riccati_solution_matches_scipy() {
         let norm = col.norm();
         col /= norm;
     }
-    let q = d.model.measure.transpose() * &d.model.measure + DMatrix::identity(ND, ND) * 1e-6;
+    let nd = d.structure.states.len();
+    let q = d.model.measure.transpose() * &d.model.measure + DMatrix::identity(nd, nd) * 1e-6;
     let r = DMatrix::identity(b.ncols(), b.ncols());
     let x = solve_dare(&a, &b, &q, &r).expect("solves");
     let request =
@@ -71,7 +74,7 @@ print(json.dumps(x.tolist()))
 "#;
     let out = common::python(script, &request.to_string());
     let rows: Vec<Vec<f64>> = serde_json::from_slice(&out).expect("JSON from python");
-    let scipy = DMatrix::from_row_iterator(ND, ND, rows.into_iter().flatten());
+    let scipy = DMatrix::from_row_iterator(nd, nd, rows.into_iter().flatten());
     let difference = (&x - &scipy).norm() / scipy.norm();
     println!("|X - X_scipy| / |X_scipy| = {difference:e}");
     // SciPy's QZ method and the doubling agree to the solution's own
@@ -100,7 +103,7 @@ fn the_closed_loop_poles_are_the_regulator_and_estimator_poles_all_stable() {
     let regulator = eigenvalues(&(a - b * &d.gain));
     let estimator = eigenvalues(&(a - a * &d.estimator * c));
     let expected = sorted([regulator, estimator].concat());
-    assert_eq!(d.closed_loop.len(), 2 * ND);
+    assert_eq!(d.closed_loop.len(), 2 * d.structure.states.len());
     for (got, want) in d.closed_loop.iter().zip(&expected) {
         assert!((got - want).norm() < 1e-9, "{got} vs {want}");
     }
@@ -141,9 +144,12 @@ fn every_loop_has_margins_and_crosses_over_near_its_bandwidth() {
 fn the_closed_loop_day_stays_in_the_gaps_and_within_the_noise_budget() {
     let s = scenario();
     let (resolved, inputs) = s.resolve("taiji-closed-loop.toml").expect("resolves");
-    let Some((law, Some(period))) = inputs.control else {
-        panic!("a sampled law")
+    let Law::Lqg(spec) = inputs.law else {
+        panic!("the LQG law")
     };
+    let period = spec.sample_period;
+    let d = design(&resolved.params, &spec).expect("the shipped design succeeds");
+    let law: Box<dyn dfacs_core::inputs::ControlLaw> = Box::new(Lqg::new(d));
     let mut noise = inputs.noise.expect("noise");
     let mut log = ResidualLog::default();
     let params = &resolved.params;
@@ -207,11 +213,8 @@ fn nonlinear_response(d: &Design, w: [f64; NW], span: f64) -> Vec<[f64; NX]> {
     // Tolerances far below the response (tens of nanometres): atol a
     // thousandth of the scenario default.
     let atol: [f64; NX] = std::array::from_fn(|i| {
-        let block = STATE_BLOCKS
-            .iter()
-            .find(|b| b.range.contains(&i))
-            .expect("tiles");
-        default_atol(block.name) * 1e-3
+        let block = blocks::containing(&blocks::X, i).expect("tiles");
+        default_atol(block).expect("a default") * 1e-3
     });
     let disturbances = Disturbances(vec![Box::new(ConstantDisturbance(w))]);
     let outcome = simulate(
@@ -244,18 +247,21 @@ fn nonlinear_response(d: &Design, w: [f64; NW], span: f64) -> Vec<[f64; NX]> {
 fn linear_response(d: &Design, step: f64, samples: usize) -> Vec<DVector<f64>> {
     let params = Params::taiji();
     let lin = linearize(&params, &OperatingPoint::nominal(&params, 0.0)).expect("linearises");
-    let rows: Vec<usize> = DESIGN_STATES.collect();
+    let rows = &d.structure.states;
+    let f_ds = blocks::find(&blocks::W, "F_DS")
+        .expect("the spacecraft force")
+        .start;
     let mut model = lin.reduced.clone();
-    model.a = model.a.select_rows(&rows).select_columns(&rows);
-    model.b = model.b.select_rows(&rows);
-    model.e = model.e.select_rows(&rows).columns(0, 1).into_owned();
-    model.c = model.c.select_rows(&rows);
-    model.states = model.states[DESIGN_STATES].to_vec();
+    model.a = model.a.select_rows(rows).select_columns(rows);
+    model.b = model.b.select_rows(rows);
+    model.e = model.e.select_rows(rows).columns(f_ds, 1).into_owned();
+    model.c = model.c.select_rows(rows);
+    model.states = rows.iter().map(|&r| model.states[r].clone()).collect();
     let discrete = zoh(&model, d.spec.sample_period).expect("discretises");
     assert_eq!(discrete.a, d.model.a, "the design's own discrete A");
     let (a, b, c) = (&d.model.a, &d.model.b, &d.model.measure);
-    let mut dx = DVector::zeros(ND);
-    let mut predicted = DVector::zeros(ND);
+    let mut dx = DVector::zeros(rows.len());
+    let mut predicted = DVector::zeros(rows.len());
     let mut response = Vec::with_capacity(samples);
     for _ in 0..samples {
         response.push(dx.clone());
@@ -272,19 +278,31 @@ fn linear_response(d: &Design, step: f64, samples: usize) -> Vec<DVector<f64>> {
 /// the step minus the run without (which removes the operating point's
 /// own drift).
 fn step_differences(d: &Design, step: f64, span: f64) -> Vec<(&'static str, f64, f64)> {
-    let mut w = [0.0; NW];
-    w[0] = step;
-    let with_step = nonlinear_response(d, w, span);
+    let mut w = Disturbance::from_flat(&[0.0; NW]);
+    w.f_ds[0] = step;
+    let with_step = nonlinear_response(d, w.to_flat(), span);
     let without = nonlinear_response(d, [0.0; NW], span);
     let linear = linear_response(d, step, with_step.len());
     let design_rows = |x: &[f64; NX]| {
         d.reduction
             .error_coordinates(x)
-            .rows(DESIGN_STATES.start, ND)
-            .into_owned()
+            .select_rows(&d.structure.states)
     };
-    [("r_M1", 6..9), ("v_M1", 9..12), ("r_M2", 18..21), ("v_M2", 21..24)]
+    // The design-state rows of a block of x.
+    let range = |name: &str| {
+        let block = blocks::find(&blocks::X, name).expect("a block of x");
+        let reduced = dfacs_analysis::linear::reduction::reduced_block(block).expect("reduced");
+        let first = d
+            .structure
+            .states
+            .iter()
+            .position(|&r| r == reduced.range.start)
+            .expect("a design state");
+        first..first + reduced.range.len()
+    };
+    ["r_M1", "v_M1", "r_M2", "v_M2"]
         .into_iter()
+        .map(|name| (name, range(name)))
         .map(|(name, range)| {
             let (mut peak, mut worst) = (0.0f64, 0.0f64);
             for ((xs, x0), l) in with_step.iter().zip(&without).zip(&linear) {

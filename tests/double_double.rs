@@ -10,8 +10,8 @@
 //! `cargo test --release --test double_double -- --nocapture` prints the
 //! worst error per operation, also in units of `u^2 = 2^-106`.
 
-use dfacs::double_double::DoubleDouble as DD;
-use dfacs::real::Real;
+use dfacs_core::Real;
+use dfacs_core::double_double::DoubleDouble as DD;
 use serde::Deserialize;
 
 const PATH: &str = concat!(

@@ -12,12 +12,13 @@ use std::fs;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use dfacs::inputs::{ControlLaw, DisturbanceModel, Disturbances};
-use dfacs::integrate::{Adaptive, IntegrationError, Method};
-use dfacs::params::Params;
-use dfacs::scenario::default_atol;
-use dfacs::simulate::{ControlInput, Integrator, RunError, Simulation, simulate};
-use dfacs::state::{NU, NW, NX, STATE_BLOCKS, State};
+use dfacs_core::blocks;
+use dfacs_core::inputs::{ControlLaw, DisturbanceModel, Disturbances};
+use dfacs_core::integrate::{Adaptive, IntegrationError, Method};
+use dfacs_core::params::Params;
+use dfacs_core::simulate::{ControlInput, Integrator, RunError, Simulation, simulate};
+use dfacs_core::state::{Control, Disturbance, NU, NW, NX};
+use dfacs_io::scenario::default_atol;
 use serde_json::Value;
 
 /// A thrust whose second component turns NaN from t = 2 s on.
@@ -25,9 +26,9 @@ struct NanAfter2s;
 
 impl ControlLaw for NanAfter2s {
     fn control(&mut self, t: f64, _x: &[f64; NX]) -> [f64; NU] {
-        let mut u = [0.0; NU];
-        u[1] = if t >= 2.0 { f64::NAN } else { 1e-6 };
-        u
+        let mut u = Control::from_flat(&[0.0; NU]);
+        u.f_t[1] = if t >= 2.0 { f64::NAN } else { 1e-6 };
+        u.to_flat()
     }
 }
 
@@ -35,17 +36,17 @@ impl ControlLaw for NanAfter2s {
 struct InfiniteAfter3s;
 
 impl DisturbanceModel for InfiniteAfter3s {
-    fn disturbance(&self, t: f64, _x: &[f64; NX], _p: &Params) -> [f64; NW] {
-        let mut w = [0.0; NW];
-        w[18] = if t >= 3.0 { f64::INFINITY } else { 0.0 };
-        w
+    fn disturbance(&self, t: f64, _x: &[f64; NX], _p: &Params<f64>) -> [f64; NW] {
+        let mut w = Disturbance::from_flat(&[0.0; NW]);
+        w.oa[0].tau_d = if t >= 3.0 { f64::INFINITY } else { 0.0 };
+        w.to_flat()
     }
 }
 
 fn adaptive(min_step: f64, rtol: f64) -> Integrator {
     let mut atol = [0.0; NX];
-    for block in &STATE_BLOCKS {
-        atol[block.range.clone()].fill(default_atol(block.name));
+    for block in &blocks::X {
+        atol[block.start..block.start + block.len].fill(default_atol(block).expect("a default"));
     }
     let mut settings = Adaptive::new(rtol, atol);
     settings.min_step = min_step;
@@ -60,7 +61,7 @@ fn run(
     x0: [f64; NX],
     control: ControlInput,
     disturbances: &dyn DisturbanceModel,
-) -> dfacs::simulate::Outcome {
+) -> dfacs_core::simulate::Outcome {
     let params = Params::taiji();
     simulate(
         Simulation {
@@ -79,7 +80,7 @@ fn run(
 }
 
 fn nominal() -> [f64; NX] {
-    State::nominal(&Params::taiji()).to_array()
+    dfacs_core::state::nominal(&Params::taiji()).to_flat()
 }
 
 #[test]
@@ -155,8 +156,8 @@ fn a_non_finite_disturbance_is_named_with_its_time() {
 fn a_non_finite_state_is_named_with_its_time() {
     // A spin rate whose centripetal terms overflow f64.
     let mut x0 = nominal();
-    let w_s = STATE_BLOCKS.iter().find(|b| b.name == "w_s").expect("w_s");
-    x0[w_s.range.start] = 1e160;
+    let w_s = blocks::find(&blocks::X, "w_s").expect("w_s");
+    x0[w_s.start] = 1e160;
     let outcome = run(
         Integrator::Rk4 { step: 0.5 },
         x0,
@@ -170,7 +171,7 @@ fn a_non_finite_state_is_named_with_its_time() {
                 "the first step spoils the state: {t}"
             );
             assert!(
-                STATE_BLOCKS.iter().any(|b| entry.starts_with(b.name)),
+                blocks::X.iter().any(|b| entry.starts_with(b.name)),
                 "{entry}"
             );
         }
@@ -197,7 +198,7 @@ fn a_step_size_collapse_names_its_time_step_and_limiting_entry() {
             assert_eq!(*floor, 1.0);
             assert!(*step < 1.0 && *t < 10.0, "step {step} at {t}");
             assert!(
-                STATE_BLOCKS.iter().any(|b| entry.starts_with(b.name)),
+                blocks::X.iter().any(|b| entry.starts_with(b.name)),
                 "{entry}"
             );
             let message = outcome.error.as_ref().map(ToString::to_string);

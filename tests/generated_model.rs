@@ -7,31 +7,15 @@ mod common;
 use common::finite_difference::{central_differences, compare};
 use common::random::{Regime, points};
 use common::{jacobian_error, load_vectors, max_block_scaled_error};
-use dfacs::model::{Jacobians, Model};
-use dfacs::params::Params;
-use dfacs::state::{NU, NW, NX, STATE_BLOCKS, State};
+use dfacs_core::model::{Jacobians, Model};
+use dfacs_core::params::Params;
+use dfacs_core::state::{NU, NW, NX, State, nominal};
 use dfacs_generated as generated;
 use nalgebra::{DMatrix, SVector, Vector3};
 
 /// Generated and reference f agree per component to this fraction of the
 /// reference's largest magnitude in the component's state block.
 const RHS_TOLERANCE: f64 = 1e-12;
-
-#[test]
-fn layouts_match_the_runtime_crate() {
-    assert_eq!(generated::NX, NX);
-    assert_eq!(generated::NU, NU);
-    assert_eq!(generated::NW, NW);
-    let blocks: Vec<_> = dfacs_layout::blocks::X
-        .iter()
-        .map(|b| (b.name, b.start..b.start + b.len, b.unit))
-        .collect();
-    let runtime: Vec<_> = STATE_BLOCKS
-        .iter()
-        .map(|b| (b.name, b.range.clone(), b.unit))
-        .collect();
-    assert_eq!(blocks, runtime);
-}
 
 #[test]
 fn generated_matches_reference_at_random_points() {
@@ -167,9 +151,9 @@ fn generated_jacobians_match_central_differences() {
 #[test]
 fn nominal_residual_is_the_second_order_gravity_term() {
     let params = Params::taiji();
-    let x = State::nominal(&params).to_array();
+    let x = nominal(&params).to_flat();
     let xdot = Model::Generated.rhs(0.0, &x, &[0.0; NU], &[0.0; NW], &params);
-    let dv_s = Vector3::new(xdot[3], xdot[4], xdot[5]);
+    let dv_s = Vector3::from(State::from_flat(&xdot).v_s);
 
     let radius = params.arm_length / 3f64.sqrt();
     let d = Vector3::new(radius, 0.0, 0.0);

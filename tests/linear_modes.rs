@@ -5,12 +5,28 @@
 //! test-mass stiffness modes from K = S_TT / m_M, and the flexure modes
 //! of the optical assemblies.
 
-use dfacs::linear::modes::{self, Mode};
-use dfacs::linear::{Linearization, OperatingPoint, linearize};
-use dfacs::params::Params;
+use dfacs_analysis::linear::modes::{self, Mode};
+use dfacs_analysis::linear::{Linearization, OperatingPoint, linearize};
+use dfacs_core::params::Params;
+use dfacs_core::state::State;
 use nalgebra::{Complex, DMatrix, Matrix3, Matrix6, Quaternion, UnitQuaternion, Vector3};
 
-fn analyse(params: &Params, point: &OperatingPoint) -> (Linearization, Vec<Mode>) {
+/// A parameter matrix (rows) as nalgebra's.
+fn m(rows: &[[f64; 3]; 3]) -> Matrix3<f64> {
+    Matrix3::from_fn(|r, c| rows[r][c])
+}
+
+/// A parameter vector as nalgebra's.
+fn v(a: [f64; 3]) -> Vector3<f64> {
+    Vector3::from(a)
+}
+
+/// The mean motion `n = sqrt(mu/a^3)`.
+fn n_of(p: &Params<f64>) -> f64 {
+    (p.mu / (p.a * p.a * p.a)).sqrt()
+}
+
+fn analyse(params: &Params<f64>, point: &OperatingPoint) -> (Linearization, Vec<Mode>) {
     let lin = linearize(params, point).expect("linearises");
     let modes = modes::analyse(&lin.reduced, &modes::dofs(params)).expect("modal analysis");
     (lin, modes)
@@ -20,7 +36,7 @@ fn analyse(params: &Params, point: &OperatingPoint) -> (Linearization, Vec<Mode>
 fn eigenvalues_of(modes: &[Mode], dofs: &[&str]) -> Vec<Complex<f64>> {
     modes
         .iter()
-        .filter(|m| dofs.contains(&m.shares[0].0))
+        .filter(|m| dofs.contains(&m.shares[0].0.as_str()))
         .map(|m| m.eigenvalue)
         .collect()
 }
@@ -90,8 +106,8 @@ fn r3(g: f64) -> Matrix3<f64> {
 
 /// The formation frame at time t: `T_L^C`, `w_C` and `dw_C` in C components
 /// (docs/model.md eqs. 3, 4).
-fn frame(p: &Params, t: f64) -> (Matrix3<f64>, Vector3<f64>, Vector3<f64>) {
-    let n = p.n();
+fn frame(p: &Params<f64>, t: f64) -> (Matrix3<f64>, Vector3<f64>, Vector3<f64>) {
+    let n = n_of(p);
     let t_lc = (formation_plane() * r3(p.psi_0 + n * t)).transpose();
     let w_cl = Vector3::new(0.0, 0.0, n);
     let w_li = t_lc * Vector3::new(0.0, 0.0, n);
@@ -99,7 +115,7 @@ fn frame(p: &Params, t: f64) -> (Matrix3<f64>, Vector3<f64>, Vector3<f64>) {
 }
 
 /// The tidal tensor `mu/r^3 (3 e e^T - I)` at the spacecraft, C components.
-fn tidal_tensor(p: &Params, t: f64, r_s: &Vector3<f64>) -> Matrix3<f64> {
+fn tidal_tensor(p: &Params<f64>, t: f64, r_s: &Vector3<f64>) -> Matrix3<f64> {
     let (t_lc, _, _) = frame(p, t);
     let r = t_lc * Vector3::new(p.a, 0.0, 0.0) + r_s;
     let e = r.normalize();
@@ -108,7 +124,7 @@ fn tidal_tensor(p: &Params, t: f64, r_s: &Vector3<f64>) -> Matrix3<f64> {
 
 /// The relative orbit linearised by hand (docs/model.md section 6.3 with the
 /// spacecraft free): `dv = (G - W^2 - dW) dr - 2 W dv`.
-fn orbit_matrix(p: &Params, t: f64, r_s: &Vector3<f64>) -> Matrix6<f64> {
+fn orbit_matrix(p: &Params<f64>, t: f64, r_s: &Vector3<f64>) -> Matrix6<f64> {
     let (_, w_c, dw_c) = frame(p, t);
     let w = cross(&w_c);
     let mut m = Matrix6::zeros();
@@ -129,7 +145,7 @@ fn orbit_matrix(p: &Params, t: f64, r_s: &Vector3<f64>) -> Matrix6<f64> {
 #[test]
 fn orbital_modes_at_the_virtual_centre_are_multiples_of_n() {
     let p = Params::taiji();
-    let n = p.n();
+    let n = n_of(&p);
     let s6 = 6f64.sqrt();
     let real = (s6 - 1.0).sqrt();
     let imag = (s6 + 1.0).sqrt();
@@ -159,7 +175,7 @@ fn orbital_modes_at_the_virtual_centre_are_multiples_of_n() {
 #[test]
 fn orbital_modes_at_the_nominal_point_follow_the_tidal_tensor_there() {
     let p = Params::taiji();
-    let n = p.n();
+    let n = n_of(&p);
     for t0 in [0.0, 2.5e6] {
         let point = OperatingPoint::nominal(&p, t0);
         let (lin, modes) = analyse(&p, &point);
@@ -209,10 +225,11 @@ fn orbital_modes_at_the_nominal_point_follow_the_tidal_tensor_there() {
 #[test]
 fn attitude_modes_are_those_of_the_composite_body() {
     let p = Params::taiji();
-    let n = p.n();
+    let n = n_of(&p);
     let point = OperatingPoint::nominal(&p, 0.0);
     let (_, modes) = analyse(&p, &point);
-    let q_s = Quaternion::new(point.x[6], point.x[7], point.x[8], point.x[9]);
+    let x = State::from_flat(&point.x);
+    let q_s = Quaternion::new(x.q_s[0], x.q_s[1], x.q_s[2], x.q_s[3]);
     let t_sc = UnitQuaternion::from_quaternion(q_s)
         .to_rotation_matrix()
         .into_inner();
@@ -227,35 +244,35 @@ fn attitude_modes_are_those_of_the_composite_body() {
     let tms: Vec<(Matrix3<f64>, Vector3<f64>)> = p
         .assemblies
         .iter()
-        .map(|a| (r3(a.gamma0), a.b_s + r3(a.gamma0) * a.b_m))
+        .map(|a| (r3(a.gamma0), v(a.b_s) + r3(a.gamma0) * v(a.b_m)))
         .collect();
     let total = p.m_s + 2.0 * p.m_m;
     let com = tms.iter().map(|(_, r)| r * p.m_m).sum::<Vector3<f64>>() / total;
     let masses: Vec<(f64, Vector3<f64>)> = std::iter::once((p.m_s, -com))
         .chain(tms.iter().map(|(_, r)| (p.m_m, r - com)))
         .collect();
-    let rigid = p.j_s
+    let rigid = m(&p.j_s)
         + tms
             .iter()
-            .map(|(rot, _)| rot * p.j_m * rot.transpose())
+            .map(|(rot, _)| rot * m(&p.j_m) * rot.transpose())
             .sum::<Matrix3<f64>>()
         + masses
             .iter()
             .map(|(m, r)| parallel(r) * *m)
             .sum::<Matrix3<f64>>();
-    let axial: f64 = p.assemblies.iter().map(|a| a.j_oa[(2, 2)]).sum();
+    let axial: f64 = p.assemblies.iter().map(|a| a.j_oa[2][2]).sum();
     let j = rigid + e3 * e3.transpose() * axial;
     // -d(w x J w) = ([J w0 x] - [w0 x] J) dw
     let gyro = |jm: &Matrix3<f64>, w: &Vector3<f64>| cross(&(jm * w)) - cross(w) * jm;
     let mut torque = gyro(&rigid, &w0);
     for a in &p.assemblies {
         let rot = r3(a.gamma0);
-        torque += e3 * e3.transpose() * gyro(&a.j_oa, &(rot.transpose() * w0)) * rot.transpose();
+        torque +=
+            e3 * e3.transpose() * gyro(&m(&a.j_oa), &(rot.transpose() * w0)) * rot.transpose();
     }
     // Tidal torque r x G r of each mass in S components: turning the body by
     // dth turns G relative to it.
-    let g_s =
-        t_cs * tidal_tensor(&p, 0.0, &Vector3::new(point.x[0], point.x[1], point.x[2])) * t_sc;
+    let g_s = t_cs * tidal_tensor(&p, 0.0, &v(x.r_s)) * t_sc;
     let k_gg: Matrix3<f64> = masses
         .iter()
         .map(|(m, r)| (cross(r) * cross(&(g_s * r)) - cross(r) * g_s * cross(r)) * *m)
@@ -303,18 +320,18 @@ fn tm_translation_squares(modes: &[Mode]) -> Vec<f64> {
 fn tm_translation_modes_are_the_stiffness_roots_with_the_recoil() {
     let mut p = Params::taiji();
     for a in &mut p.assemblies {
-        a.s_rt = Matrix3::zeros();
-        a.s_tr = Matrix3::zeros();
-        a.b_s = Vector3::zeros();
-        a.b_m = Vector3::zeros();
+        a.s_rt = [[0.0; 3]; 3];
+        a.s_tr = [[0.0; 3]; 3];
+        a.b_s = [0.0; 3];
+        a.b_m = [0.0; 3];
     }
     let (_, modes) = analyse(&p, &OperatingPoint::nominal(&p, 0.0));
     let mut k6 = DMatrix::zeros(6, 6);
     for (i, ai) in p.assemblies.iter().enumerate() {
         for (j, aj) in p.assemblies.iter().enumerate() {
-            let recoil = r3(ai.gamma0).transpose() * r3(aj.gamma0) * aj.s_tt / p.m_s;
+            let recoil = r3(ai.gamma0).transpose() * r3(aj.gamma0) * m(&aj.s_tt) / p.m_s;
             let own = if i == j {
-                aj.s_tt / p.m_m
+                m(&aj.s_tt) / p.m_m
             } else {
                 Matrix3::zeros()
             };
@@ -326,7 +343,7 @@ fn tm_translation_modes_are_the_stiffness_roots_with_the_recoil() {
     want.sort_by(f64::total_cmp);
     let got = tm_translation_squares(&modes);
     let k_min = want.iter().copied().fold(f64::INFINITY, f64::min);
-    let neglected = p.n() * p.n() / k_min;
+    let neglected = n_of(&p) * n_of(&p) / k_min;
     for (pair, w) in got.chunks(2).zip(&want) {
         for g in pair {
             assert!(
@@ -356,17 +373,18 @@ fn tm_translation_modes_of_the_default_are_near_sqrt_k() {
         (a.s_tt, a.s_rt, a.s_tr, a.s_rr),
         (b.s_tt, b.s_rt, b.s_tr, b.s_rr)
     );
-    let k = symmetric_eigenvalues(&(a.s_tt / p.m_m));
-    let j_inv = p.j_m.try_inverse().expect("invertible");
-    let k_rr = symmetric_eigenvalues(&(0.5 * (j_inv * a.s_rr + (j_inv * a.s_rr).transpose())));
-    let k_rt = (a.s_rt / p.m_m).norm();
-    let k_tr = (j_inv * a.s_tr).norm();
+    let k = symmetric_eigenvalues(&(m(&a.s_tt) / p.m_m));
+    let j_inv = m(&p.j_m).try_inverse().expect("invertible");
+    let k_rr =
+        symmetric_eigenvalues(&(0.5 * (j_inv * m(&a.s_rr) + (j_inv * m(&a.s_rr)).transpose())));
+    let k_rt = (m(&a.s_rt) / p.m_m).norm();
+    let k_tr = (j_inv * m(&a.s_tr)).norm();
     let lever = p
         .assemblies
         .iter()
-        .map(|a| (a.b_s + r3(a.gamma0) * a.b_m).norm_squared())
+        .map(|a| (v(a.b_s) + r3(a.gamma0) * v(a.b_m)).norm_squared())
         .fold(0.0, f64::max);
-    let j_min = symmetric_eigenvalues(&p.j_s)[0];
+    let j_min = symmetric_eigenvalues(&m(&p.j_s))[0];
     let mut matched = [0; 3];
     for g in &got {
         let (i, kk) = k
@@ -404,17 +422,17 @@ fn flexure_modes_of_the_optical_assemblies() {
     let (_, modes) = analyse(&p, &OperatingPoint::nominal(&p, 0.0));
     let a = &p.assemblies[0];
     assert_eq!((a.k_p, a.j_oa), (p.assemblies[1].k_p, p.assemblies[1].j_oa));
-    let (k_p, j_oa) = (a.k_p, a.j_oa[(2, 2)]);
+    let (k_p, j_oa) = (a.k_p, m(&a.j_oa)[(2, 2)]);
     let antisymmetric = (k_p / j_oa).sqrt();
-    let symmetric = (k_p * (1.0 / j_oa + 2.0 / p.j_s[(2, 2)])).sqrt();
+    let symmetric = (k_p * (1.0 / j_oa + 2.0 / m(&p.j_s)[(2, 2)])).sqrt();
     let mut got = eigenvalues_of(&modes, &["OA1 angle", "OA2 angle"]);
     assert_eq!(got.len(), 4, "{got:?}");
     got.sort_by(|x, y| x.im.abs().total_cmp(&y.im.abs()));
-    let k_max = symmetric_eigenvalues(&(a.s_tt / p.m_m))
+    let k_max = symmetric_eigenvalues(&(m(&a.s_tt) / p.m_m))
         .into_iter()
-        .chain(symmetric_eigenvalues(&(a.s_rr / p.j_m[(0, 0)])))
+        .chain(symmetric_eigenvalues(&(m(&a.s_rr) / m(&p.j_m)[(0, 0)])))
         .fold(0.0, f64::max);
-    let neglected = k_max / antisymmetric.powi(2) * p.m_m * a.b_m.norm_squared() / j_oa;
+    let neglected = k_max / antisymmetric.powi(2) * p.m_m * v(a.b_m).norm_squared() / j_oa;
     for (pair, w) in got.chunks(2).zip([antisymmetric, symmetric]) {
         for g in pair {
             assert!(g.re.abs() < 1e-9 * w, "undamped: {g}");

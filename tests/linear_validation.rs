@@ -4,17 +4,18 @@
 //! the linear prediction of perturbed nonlinear runs, whose error shrinks
 //! as the square of the perturbation.
 
-use dfacs::integrate::{OdeSystem, integrate_rk4};
-use dfacs::linear::discrete::zoh;
-use dfacs::linear::reduction::reduced_blocks;
-use dfacs::linear::{Affine, Linearization, NR, OperatingPoint, linearize};
-use dfacs::model::Model;
-use dfacs::params::Params;
-use dfacs::relative::{ConstantInputs, RelativePath};
-use dfacs::state::{NU, NW, NX};
+use dfacs_analysis::linear::discrete::zoh;
+use dfacs_analysis::linear::reduction::reduced_blocks;
+use dfacs_analysis::linear::{Affine, Linearization, NR, OperatingPoint, linearize};
+use dfacs_core::inputs::ConstantInputs;
+use dfacs_core::integrate::{OdeSystem, integrate_rk4};
+use dfacs_core::model::Model;
+use dfacs_core::params::Params;
+use dfacs_core::plant::Plant;
+use dfacs_core::state::{NU, NW, NX};
 use nalgebra::{DMatrix, DVector, Quaternion};
 
-fn nominal() -> (Params, Linearization) {
+fn nominal() -> (Params<f64>, Linearization) {
     let p = Params::taiji();
     let lin = linearize(&p, &OperatingPoint::nominal(&p, 0.0)).expect("linearises");
     (p, lin)
@@ -66,8 +67,9 @@ fn reduction_maps_are_inverse() {
     // At a general unit attitude T+ T = I to rounding.
     let mut x = lin.point.x;
     let q = Quaternion::new(0.3, -0.5, 0.7, 0.1).normalize();
-    x[6..10].copy_from_slice(&[q.w, q.i, q.j, q.k]);
-    let general = dfacs::linear::Reduction::at(&x).expect("unit quaternion");
+    let q_s = dfacs_core::layout::index::x::Q_S;
+    x[q_s..q_s + 4].copy_from_slice(&[q.w, q.i, q.j, q.k]);
+    let general = dfacs_analysis::linear::Reduction::at(&x).expect("unit quaternion");
     let e = (&general.t_pinv * &general.t - DMatrix::identity(NR, NR)).amax();
     assert!(e < 4.0 * f64::EPSILON, "{e:e}");
     // The nonlinear maps are exact inverses.
@@ -82,7 +84,7 @@ fn reduction_maps_are_inverse() {
 
 /// Time derivative of the error coordinates along the nonlinear model:
 /// `d(dth)/dt = 2 vec(q_op* (x) dq/dt)/|q| - dth (q . dq/dt)/|q|^2`.
-fn reduced_rhs(lin: &Linearization, p: &Params, dx_r: &DVector<f64>) -> DVector<f64> {
+fn reduced_rhs(lin: &Linearization, p: &Params<f64>, dx_r: &DVector<f64>) -> DVector<f64> {
     let x = lin.reduction.embed(dx_r).expect("small angles");
     let pt = &lin.point;
     let xdot = Model::Generated.rhs(pt.t, &x, &pt.u, &pt.w, p);
@@ -241,7 +243,7 @@ fn linear_prediction_error_shrinks_quadratically() {
     let (span, h) = (500.0, 1.0);
     let run_nonlinear = |eps: f64| {
         let x0 = lin.reduction.embed(&(perturbation() * eps)).expect("small");
-        let mut plant = RelativePath::new(
+        let mut plant = Plant::new(
             &p,
             ConstantInputs {
                 u: u.map(|v| v * eps),
@@ -307,7 +309,7 @@ fn affine_term_predicts_the_drift_from_the_operating_point() {
     let (p, lin) = nominal();
     let model = &lin.reduced;
     let (span, h) = (2000.0, 1.0);
-    let mut plant = RelativePath::new(
+    let mut plant = Plant::new(
         &p,
         ConstantInputs {
             u: [0.0; NU],
@@ -355,6 +357,6 @@ fn affine_term_predicts_the_drift_from_the_operating_point() {
         }
     }
     println!("worst drift error, relative to the block's drift: {worst:?}");
-    let frozen = p.n() * span;
+    let frozen = dfacs_core::frames::mean_motion::<f64>(&p) * span;
     assert!(worst.0 < frozen, "{worst:?} vs n t = {frozen:e}");
 }

@@ -10,13 +10,16 @@
 mod common;
 
 use common::random::{Point, points};
-use dfacs::absolute::{derivative, momenta, neglected_oa_torque, to_absolute, to_relative};
-use dfacs::double_double::DoubleDouble as Dd;
-use dfacs::forces;
-use dfacs::integrate::{Adaptive, Method, OdeSystem, integrate_adaptive};
-use dfacs::params::Params;
-use dfacs::relative::{ConstantInputs, normalize_quaternions};
-use dfacs::state::{Control, Disturbance, NW, NX, STATE_BLOCKS, State};
+use common::range;
+use dfacs_core::absolute::{derivative, momenta, neglected_oa_torque, to_absolute, to_relative};
+use dfacs_core::blocks;
+use dfacs_core::double_double::DoubleDouble as Dd;
+use dfacs_core::forces;
+use dfacs_core::inputs::ConstantInputs;
+use dfacs_core::integrate::{Adaptive, Method, OdeSystem, integrate_adaptive};
+use dfacs_core::params::Params;
+use dfacs_core::state::normalize_quaternions;
+use dfacs_core::state::{Control, Disturbance, NW, NX, State};
 use nalgebra::Vector3;
 use proptest::prelude::*;
 
@@ -24,7 +27,7 @@ use proptest::prelude::*;
 const N: usize = NX + 3;
 
 struct Balance<'a> {
-    params: &'a Params,
+    params: &'a Params<f64>,
     inputs: ConstantInputs,
 }
 
@@ -61,9 +64,14 @@ fn free_point(seed: u64) -> Point {
     // Galilean frame in which the spacecraft starts at rest: the orbital
     // terms of the angular momentum, and with them its integration error,
     // shrink from m_S |r_S| |v_S| ~ 1e15 to the test masses' ~ 1e10.
-    pt.x[3..6].fill(0.0);
+    let mut x = State::from_flat(&pt.x);
+    x.v_s = [0.0; 3];
+    pt.x = x.to_flat();
     // F_T, M_T (thrusters) are external; F_E, M_E, tau are internal.
-    pt.u[..6].fill(0.0);
+    let mut u = Control::from_flat(&pt.u);
+    u.f_t = [0.0; 3];
+    u.m_t = [0.0; 3];
+    pt.u = u.to_flat();
     pt.w = [0.0; NW];
     pt
 }
@@ -72,9 +80,9 @@ fn free_point(seed: u64) -> Point {
 fn internal_force(t: Dd, abs: &[Dd; NX], pt: &Point) -> f64 {
     let rel = to_relative(t, abs, &pt.params).map(Dd::to_f64);
     let (x, u, w) = (
-        State::from_array(&rel),
-        Control::from_array(&pt.u),
-        Disturbance::from_array(&[0.0; NW]),
+        State::from_flat(&rel),
+        Control::from_flat(&pt.u),
+        Disturbance::from_flat(&[0.0; NW]),
     );
     let loads = forces::loads(&x, &u, &w, &pt.params);
     loads.assemblies.iter().map(|a| a.f_i.norm()).sum()
@@ -82,15 +90,16 @@ fn internal_force(t: Dd, abs: &[Dd; NX], pt: &Point) -> f64 {
 
 /// Sum of the magnitudes of the terms of the angular momentum (what its
 /// relative integration error is measured against) and of the linear one.
-fn scales(abs: &[Dd; NX], p: &Params) -> (f64, f64) {
-    let x = abs.map(Dd::to_f64);
-    let v3 = |at: usize| Vector3::new(x[at], x[at + 1], x[at + 2]);
-    let mut angular = p.m_s * v3(0).norm() * v3(3).norm() + p.j_s.norm() * v3(10).norm();
-    let mut linear = p.m_s * v3(3).norm();
-    for (i, at) in [13, 26].into_iter().enumerate() {
-        angular += p.m_m * v3(at).norm() * v3(at + 3).norm() + p.j_m.norm() * v3(at + 10).norm();
-        angular += p.assemblies[i].j_oa.norm() * (v3(10).norm() + x[39 + 2 * i + 1].abs());
-        linear += p.m_m * v3(at + 3).norm();
+fn scales(abs: &[Dd; NX], p: &Params<f64>) -> (f64, f64) {
+    let x = State::from_flat(&abs.map(Dd::to_f64));
+    let v3 = |v: [f64; 3]| Vector3::from(v).norm();
+    let m3 = |m: &[[f64; 3]; 3]| m.iter().flatten().map(|e| e * e).sum::<f64>().sqrt();
+    let mut angular = p.m_s * v3(x.r_s) * v3(x.v_s) + m3(&p.j_s) * v3(x.w_s);
+    let mut linear = p.m_s * v3(x.v_s);
+    for ((tm, oa), a) in x.tm.iter().zip(&x.oa).zip(&p.assemblies) {
+        angular += p.m_m * v3(tm.r_m) * v3(tm.v_m) + m3(&p.j_m) * v3(tm.w_m);
+        angular += m3(&a.j_oa) * (v3(x.w_s) + oa.dzeta.abs());
+        linear += p.m_m * v3(tm.v_m);
     }
     (angular, linear)
 }
@@ -117,13 +126,11 @@ fn check(seed: u64) -> Result<(), TestCaseError> {
         &mut ConstantInputs { u: pt.u, w: pt.w },
     );
     let mut atol = [RTOL * scales(&abs0, &pt.params).0; N];
-    for b in &STATE_BLOCKS {
-        let size = b
-            .range
-            .clone()
+    for b in &blocks::X {
+        let size = range(b)
             .map(|i| abs0[i].to_f64().abs().max(dx0[i].to_f64().abs() * SPAN))
             .fold(0.0, f64::max);
-        atol[b.range.clone()].fill(RTOL * size);
+        atol[range(b)].fill(RTOL * size);
     }
     let settings = Adaptive::new(RTOL, atol);
     let mut system = Balance {

@@ -6,12 +6,14 @@
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
-use dfacs::integrate::{Adaptive, Method, integrate_adaptive, integrate_rk4};
-use dfacs::params::Params;
-use dfacs::relative::{ConstantInputs, RelativePath};
-use dfacs::scenario::default_atol;
-use dfacs::state::{NU, NW, NX, STATE_BLOCKS, State};
+use dfacs_core::blocks;
+use dfacs_core::inputs::ConstantInputs;
+use dfacs_core::integrate::{Adaptive, Method, integrate_adaptive, integrate_rk4};
+use dfacs_core::params::Params;
+use dfacs_core::plant::Plant;
+use dfacs_core::state::{NU, NW, NX, nominal};
 use dfacs_generated as generated;
+use dfacs_io::scenario::default_atol;
 
 struct Counting;
 
@@ -48,7 +50,7 @@ fn allocations_during(f: impl FnOnce()) -> usize {
 fn generated_functions_do_not_allocate() {
     let params = Params::taiji();
     let p = params.to_flat();
-    let x = State::nominal(&params).to_array();
+    let x = nominal(&params).to_flat();
     let (u, w) = ([1e-6; NU], [1e-7; NW]);
     let mut xdot = [0.0; NX];
     let mut jx = [0.0; generated::jac_x::JAC_X_NNZ];
@@ -93,15 +95,15 @@ fn generated_functions_do_not_allocate() {
 #[test]
 fn one_integrator_step_of_the_generated_model_does_not_allocate() {
     let params = Params::taiji();
-    let x0 = State::nominal(&params).to_array();
+    let x0 = nominal(&params).to_flat();
     let inputs = ConstantInputs {
         u: [1e-6; NU],
         w: [1e-7; NW],
     };
-    let mut system = RelativePath::new(&params, inputs);
+    let mut system = Plant::new(&params, inputs);
     let mut atol = [0.0; NX];
-    for block in &STATE_BLOCKS {
-        atol[block.range.clone()].fill(default_atol(block.name));
+    for block in &blocks::X {
+        atol[block.start..block.start + block.len].fill(default_atol(block).unwrap_or(f64::NAN));
     }
     let mut settings = Adaptive::new(1e-10, atol);
     let h = 0.1;

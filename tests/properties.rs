@@ -7,15 +7,18 @@
 mod common;
 
 use common::random::{Point, points};
+use common::range;
 use common::round_trip_error;
-use dfacs::absolute::{to_absolute, to_relative};
-use dfacs::double_double::DoubleDouble;
-use dfacs::integrate::{Adaptive, Method, integrate_adaptive, integrate_rk4};
-use dfacs::model::Model;
-use dfacs::reference;
-use dfacs::relative::{ConstantInputs, RelativePath};
-use dfacs::scenario::default_atol;
-use dfacs::state::{NU, NW, NX, STATE_BLOCKS};
+use dfacs_core::absolute::{to_absolute, to_relative};
+use dfacs_core::blocks::{self, Kind};
+use dfacs_core::double_double::DoubleDouble;
+use dfacs_core::inputs::ConstantInputs;
+use dfacs_core::integrate::{Adaptive, Method, integrate_adaptive, integrate_rk4};
+use dfacs_core::model::Model;
+use dfacs_core::plant::Plant;
+use dfacs_core::reference;
+use dfacs_core::state::{NU, NW, NX};
+use dfacs_io::scenario::default_atol;
 use nalgebra::SVector;
 use num_dual::Dual64;
 use proptest::prelude::*;
@@ -26,10 +29,10 @@ fn point(seed: u64) -> Point {
 }
 
 fn quaternion_norm_errors(x: &[f64; NX]) -> f64 {
-    STATE_BLOCKS
+    blocks::X
         .iter()
-        .filter(|b| b.name.starts_with("q_"))
-        .map(|b| (x[b.range.clone()].iter().map(|v| v * v).sum::<f64>().sqrt() - 1.0).abs())
+        .filter(|b| b.kind == Kind::Quaternion)
+        .map(|b| (x[range(b)].iter().map(|v| v * v).sum::<f64>().sqrt() - 1.0).abs())
         .fold(0.0, f64::max)
 }
 
@@ -58,7 +61,7 @@ proptest! {
     #[test]
     fn integrators_keep_quaternions_unit(seed in any::<u64>()) {
         let pt = point(seed);
-        let mut system = RelativePath::new(&pt.params, ConstantInputs { u: pt.u, w: pt.w });
+        let mut system = Plant::new(&pt.params, ConstantInputs { u: pt.u, w: pt.w });
         let outputs: Vec<f64> = (0..=20).map(|k| pt.t + 0.5 * f64::from(k)).collect();
         let end = pt.t + 10.0;
         let mut worst = 0.0_f64;
@@ -67,8 +70,8 @@ proptest! {
         })
         .map_err(|e| TestCaseError::fail(format!("rk4: {e}")))?;
         let mut atol = [0.0; NX];
-        for b in &STATE_BLOCKS {
-            atol[b.range.clone()].fill(default_atol(b.name));
+        for b in &blocks::X {
+            atol[range(b)].fill(default_atol(b).unwrap_or(f64::NAN));
         }
         let settings = Adaptive::new(1e-10, atol);
         for method in [Method::DormandPrince5, Method::Dop853] {
@@ -107,18 +110,18 @@ proptest! {
             let lift = |a: &[f64], v: &[f64]| -> Vec<Dual64> {
                 a.iter().zip(v).map(|(a, v)| Dual64::new(*a, *v)).collect()
             };
-            let derivative = reference::rhs(
+            let derivative = SVector::<f64, NX>::from(reference::rhs(
                 Dual64::from(pt.t),
-                &SVector::from_column_slice(&lift(&pt.x, vx.as_slice())),
-                &SVector::from_column_slice(&lift(&pt.u, vu.as_slice())),
-                &SVector::from_column_slice(&lift(&pt.w, vw.as_slice())),
+                &lift(&pt.x, vx.as_slice()).try_into().map_err(|_| TestCaseError::fail("x"))?,
+                &lift(&pt.u, vu.as_slice()).try_into().map_err(|_| TestCaseError::fail("u"))?,
+                &lift(&pt.w, vw.as_slice()).try_into().map_err(|_| TestCaseError::fail("w"))?,
                 &pt.params,
             )
-            .map(|d| d.eps);
+            .map(|d| d.eps));
             let applied = jac.x * vx + jac.u * vu + jac.w * vw;
             let magnitude = jac.x.abs() * vx.abs() + jac.u.abs() * vu.abs() + jac.w.abs() * vw.abs();
-            for block in &STATE_BLOCKS {
-                let rows = block.range.clone();
+            for block in &blocks::X {
+                let rows = range(block);
                 let block_max = rows.clone().map(|r| magnitude[r]).fold(0.0, f64::max);
                 for r in rows {
                     let scale = magnitude[r] + 1e-12 * block_max;

@@ -9,9 +9,11 @@ use common::dfacs;
 
 use std::path::Path;
 
-use dfacs::params::Params;
-use dfacs::scenario::{DisturbanceSpec, MethodName, Scenario, TAIJI_DEFAULT_TOML};
-use dfacs::state::State;
+use dfacs_core::inputs::ControlLaw;
+use dfacs_core::params::Params;
+use dfacs_core::state::{Control, State, nominal};
+use dfacs_io::scenario::Law;
+use dfacs_io::scenario::{DisturbanceSpec, MethodName, Scenario, TAIJI_DEFAULT_TOML};
 
 #[test]
 fn print_default_parses_back_to_the_embedded_default() {
@@ -31,7 +33,7 @@ fn print_default_parses_back_to_the_embedded_default() {
     // drag-free law at 10 Hz and solar radiation pressure.
     let (resolved, inputs) = embedded.resolve("default").expect("resolves");
     assert_eq!(resolved.params, Params::taiji());
-    assert_eq!(inputs.x0, State::nominal(&Params::taiji()).to_array());
+    assert_eq!(inputs.x0, nominal(&Params::taiji()).to_flat());
     assert_eq!(resolved.integrator.method, MethodName::Dopri5);
     let control = resolved.control.as_ref().expect("controlled");
     assert_eq!(control.sample_period, Some(0.1));
@@ -301,7 +303,7 @@ fn the_readme_scenario_example_is_valid() {
     let scenario = Scenario::parse(example, "README.md").expect("the example parses");
     let (resolved, inputs) = scenario.resolve("README.md").expect("and resolves");
     assert_eq!(resolved.disturbances.len(), 2);
-    assert_eq!(inputs.x0[13], 1e-6);
+    assert_eq!(State::from_flat(&inputs.x0).tm[0].r_m[0], 1e-6);
 }
 
 /// The closed-loop settings: one control law at a time, noise only with a
@@ -334,8 +336,10 @@ fn feedback_measures_from_the_nominal_state() {
     );
     let scenario = Scenario::parse(&text, "feedback").expect("parses");
     let (_, inputs) = scenario.resolve("feedback").expect("resolves");
-    let (mut law, period) = inputs.control.expect("a law");
+    let Law::Feedback { mut law, period } = inputs.law else {
+        panic!("a feedback law")
+    };
     assert_eq!(period, None);
-    let u = law.control(0.0, &inputs.x0);
-    assert_eq!(&u[6..9], &[-2e-6, 0.0, 0.0]);
+    let u = Control::from_flat(&law.control(0.0, &inputs.x0));
+    assert_eq!(u.tm[0].f_e, [-2e-6, 0.0, 0.0]);
 }

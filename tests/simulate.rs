@@ -13,16 +13,16 @@ use std::path::Path;
 use std::process::Command;
 use std::rc::Rc;
 
-use dfacs::absolute::to_absolute;
-use dfacs::inputs::{
+use dfacs_core::absolute::to_absolute;
+use dfacs_core::inputs::{
     ASTRONOMICAL_UNIT, ControlLaw, DisturbanceModel, Disturbances, SOLAR_PRESSURE_1AU,
     SolarRadiationPressure, ZeroOrderHold, srp_load, sun_to_spacecraft,
 };
-use dfacs::integrate::{Adaptive, Method};
-use dfacs::model::Model;
-use dfacs::params::Params;
-use dfacs::simulate::{ControlInput, Integrator, Simulation, output_times, simulate};
-use dfacs::state::{NU, NW, NX, State};
+use dfacs_core::integrate::{Adaptive, Method};
+use dfacs_core::model::Model;
+use dfacs_core::params::Params;
+use dfacs_core::simulate::{ControlInput, Integrator, Simulation, output_times, simulate};
+use dfacs_core::state::{Disturbance, NU, NW, NX, State, nominal};
 use nalgebra::{Matrix3, Quaternion, Vector3};
 use serde_json::Value;
 
@@ -73,8 +73,9 @@ fn the_default_runs_end_to_end_into_a_run_folder() {
     let (header, rows) = read_csv(&run.join("history.csv"));
     assert_eq!(header.len(), 1 + NX);
     assert_eq!(header[0], "t [s]");
-    assert_eq!(header[14], "r_M1.1 [m]");
-    assert_eq!(header[41], "dzeta1 [rad/s]");
+    use dfacs_core::layout::index::x as at;
+    assert_eq!(header[1 + at::R_M1_1], "r_M1.1 [m]");
+    assert_eq!(header[1 + at::DZETA1], "dzeta1 [rad/s]");
     for h in &header {
         let (name, unit) = h.split_once(" [").expect("name [unit]");
         assert!(
@@ -85,11 +86,12 @@ fn the_default_runs_end_to_end_into_a_run_folder() {
     let times = output_times(7200.0, 2.0);
     assert_eq!(rows.len(), times.len());
     assert!(rows.iter().zip(&times).all(|(r, t)| r[0] == *t));
-    let nominal = State::nominal(&Params::taiji()).to_array();
+    let nominal = nominal(&Params::taiji()).to_flat();
     assert_eq!(rows[0][1..], nominal[..], "starts at the nominal state");
     // The drag-free law holds TM1 within micrometres under SRP.
     let last = rows.last().expect("rows");
-    let r_m1 = Vector3::new(last[14], last[15], last[16]).norm();
+    let r_m1 =
+        Vector3::from(State::from_flat(&last[1..].try_into().expect("a state")).tm[0].r_m).norm();
     assert!(r_m1 > 1e-7 && r_m1 < 1e-4, "|r_M1| = {r_m1:e} m");
 
     // npz: the same numbers, bit for bit.
@@ -175,12 +177,12 @@ impl ControlLaw for Recorder {
     }
 }
 
-fn sampled_run(integrator: Integrator) -> (Vec<(f64, [f64; NX])>, dfacs::simulate::Outcome) {
+fn sampled_run(integrator: Integrator) -> (Vec<(f64, [f64; NX])>, dfacs_core::simulate::Outcome) {
     let params = Params::taiji();
     let calls = Rc::new(RefCell::new(Vec::new()));
     let sim = Simulation {
         params: &params,
-        x0: State::nominal(&params).to_array(),
+        x0: nominal(&params).to_flat(),
         span: 1.0,
         // Outputs off the sample grid, and on it at 0.5 and 1.0.
         output_interval: 0.25,
@@ -224,7 +226,7 @@ fn a_continuous_law_is_evaluated_in_every_stage() {
     let calls = Rc::new(RefCell::new(Vec::new()));
     let sim = Simulation {
         params: &params,
-        x0: State::nominal(&params).to_array(),
+        x0: nominal(&params).to_flat(),
         span: 1.0,
         output_interval: 0.5,
         integrator: Integrator::Rk4 { step: 0.1 },
@@ -243,7 +245,7 @@ fn solar_radiation_pressure_has_its_closed_form_and_pushes_away_from_the_sun() {
     let srp = SolarRadiationPressure {
         area: 5.0,
         reflectivity: 0.3,
-        centre_of_pressure: Vector3::new(0.01, -0.02, 0.5),
+        centre_of_pressure: [0.01, -0.02, 0.5],
     };
     let closed_form = SOLAR_PRESSURE_1AU * 5.0 * 1.3;
     let direction = Vector3::new(0.3, -0.5, 0.8).normalize();
@@ -254,7 +256,7 @@ fn solar_radiation_pressure_has_its_closed_form_and_pushes_away_from_the_sun() {
             (force.normalize() - direction).norm() < 1e-15,
             "along Sun to spacecraft"
         );
-        assert!((torque - srp.centre_of_pressure.cross(&force)).norm() < 1e-20);
+        assert!((torque - Vector3::from(srp.centre_of_pressure).cross(&force)).norm() < 1e-20);
     }
     assert!(
         closed_form > 2e-5 && closed_form < 4e-5,
@@ -264,29 +266,36 @@ fn solar_radiation_pressure_has_its_closed_form_and_pushes_away_from_the_sun() {
     // The geometry against the inertial path: r_S^I and T_S^I from the
     // absolute state, at an arbitrary time and attitude offset.
     let params = Params::taiji();
-    let mut x = State::nominal(&params);
-    x.r_s += Vector3::new(1e4, -2e3, 5e2);
-    x.q_s = (x.q_s * Quaternion::new(0.9, 0.1, -0.3, 0.2)).normalize();
+    let mut x = nominal(&params);
+    x.r_s = (Vector3::from(x.r_s) + Vector3::new(1e4, -2e3, 5e2)).into();
+    let [q0, q1, q2, q3] = x.q_s;
+    let q = (Quaternion::new(q0, q1, q2, q3) * Quaternion::new(0.9, 0.1, -0.3, 0.2)).normalize();
+    x.q_s = [q.w, q.i, q.j, q.k];
     let t = 1.2e6;
-    let abs = to_absolute(t, &x.to_array(), &params);
-    let r_si = Vector3::new(abs[0], abs[1], abs[2]);
-    let q_si = Quaternion::new(abs[6], abs[7], abs[8], abs[9]);
+    let abs = State::from_flat(&to_absolute(t, &x.to_flat(), &params));
+    let r_si = Vector3::from(abs.r_s);
+    let q_si = Quaternion::new(abs.q_s[0], abs.q_s[1], abs.q_s[2], abs.q_s[3]);
     let t_is: Matrix3<f64> = nalgebra::UnitQuaternion::from_quaternion(q_si)
         .to_rotation_matrix()
         .into_inner()
         .transpose();
     let expected = t_is * r_si;
-    let got = sun_to_spacecraft(t, &x.r_s, &x.q_s, &params);
+    let got = sun_to_spacecraft(t, &x, &params);
     assert!(
         (got - expected).norm() / expected.norm() < 1e-12,
         "{got} vs {expected}"
     );
 
     // As a disturbance: F_DS and M_DS only, the force away from the Sun.
-    let w = srp.disturbance(t, &x.to_array(), &params);
-    let force = Vector3::new(w[0], w[1], w[2]);
+    let w = Disturbance::from_flat(&srp.disturbance(t, &x.to_flat(), &params));
+    let force = Vector3::from(w.f_ds);
     assert!(force.normalize().dot(&expected.normalize()) > 1.0 - 1e-14);
-    assert!(w[6..].iter().all(|&v| v == 0.0));
+    let mut others = w;
+    (others.f_ds, others.m_ds) = ([0.0; 3], [0.0; 3]);
+    assert!(
+        others.to_flat().iter().all(|&v| v == 0.0),
+        "on the spacecraft only"
+    );
 }
 
 /// With no couplings and no inputs, a centred test mass drifts with the
@@ -301,14 +310,14 @@ fn solar_radiation_pressure_has_its_closed_form_and_pushes_away_from_the_sun() {
 fn a_free_test_mass_follows_the_acceleration_of_f() {
     let mut params = Params::taiji();
     for a in &mut params.assemblies {
-        a.s_tt = Matrix3::zeros();
-        a.s_rt = Matrix3::zeros();
-        a.s_tr = Matrix3::zeros();
-        a.s_rr = Matrix3::zeros();
+        a.s_tt = [[0.0; 3]; 3];
+        a.s_rt = [[0.0; 3]; 3];
+        a.s_tr = [[0.0; 3]; 3];
+        a.s_rr = [[0.0; 3]; 3];
         a.k_p = 0.0;
-        a.j_oa *= 1e6;
+        a.j_oa = a.j_oa.map(|row| row.map(|v| v * 1e6));
     }
-    let x0 = State::nominal(&params).to_array();
+    let x0 = nominal(&params).to_flat();
     let f = |t: f64| Model::Generated.rhs(t, &x0, &[0.0; NU], &[0.0; NW], &params);
     let xdot = f(0.0);
     let jac = Model::Generated.jacobians(0.0, &x0, &[0.0; NU], &[0.0; NW], &params);
@@ -343,13 +352,21 @@ fn a_free_test_mass_follows_the_acceleration_of_f() {
         let outcome = simulate(sim, &mut |_| {});
         assert!(outcome.error.is_none());
         let x = outcome.history.x.last().expect("end state");
-        for at in [13, 26] {
+        let blocks = &dfacs_core::blocks::X;
+        let starts = |key: &str| {
+            blocks
+                .iter()
+                .filter(move |b| b.member.is_some_and(|m| m.key == key))
+                .map(|b| b.start)
+                .collect::<Vec<_>>()
+        };
+        for (r_at, v_at) in starts("r_M").into_iter().zip(starts("v_M")) {
             for k in 0..3 {
-                let (a, j) = (xdot[at + 3 + k], jerk[at + 3 + k]);
+                let (a, j) = (xdot[v_at + k], jerk[v_at + k]);
                 assert!(a.abs() > 1e-16, "a non-trivial acceleration: {a:e}");
                 let v = a * span + j * span * span / 2.0;
                 let r = a * span * span / 2.0 + j * span.powi(3) / 6.0;
-                let (v_run, r_run) = (x[at + 3 + k], x[at + k]);
+                let (v_run, r_run) = (x[v_at + k], x[r_at + k]);
                 assert!((v_run / v - 1.0).abs() < 1e-9, "v {v_run:e} vs {v:e}");
                 assert!((r_run / r - 1.0).abs() < 1e-9, "r {r_run:e} vs {r:e}");
                 // The first-order prediction alone is off by the Coriolis term.

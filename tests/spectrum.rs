@@ -3,7 +3,7 @@
 
 mod common;
 
-use dfacs::spectrum::welch;
+use dfacs_analysis::spectrum::welch;
 use rand::{Rng, SeedableRng};
 
 #[test]

@@ -2,10 +2,10 @@
 //! paper's table 2, the adaptive cases at the relative path's f64 floor,
 //! and RK4's fourth-order law. Year-long runs: run in release mode.
 
-use dfacs::double_double::DoubleDouble;
-use dfacs::validation::convergence::sweep;
-use dfacs::validation::run_case;
-use dfacs::validation::scenario::{CASES, Integrator};
+use dfacs_core::double_double::DoubleDouble;
+use dfacs_core::validation::convergence::sweep;
+use dfacs_core::validation::run_case;
+use dfacs_core::validation::scenario::{CASES, Integrator};
 
 #[test]
 fn every_case_beats_the_paper_and_adaptive_cases_reach_the_f64_floor() {
@@ -36,8 +36,8 @@ fn every_case_beats_the_paper_and_adaptive_cases_reach_the_f64_floor() {
 
 #[test]
 fn rk4_differences_follow_the_fourth_order_law() {
-    let c = sweep(true).expect("sweep runs");
-    println!("{c}");
+    let c = sweep(|_, _, _| {}).expect("sweep runs");
+    println!("{}", dfacs_io::validation::convergence_table(&c));
     assert!(
         c.points_fitted >= 3,
         "{} points above the floor",

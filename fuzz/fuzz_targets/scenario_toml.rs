@@ -2,7 +2,7 @@
 //! a panic.
 #![no_main]
 
-use dfacs::scenario::Scenario;
+use dfacs_io::scenario::Scenario;
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|text: &str| {

@@ -4,7 +4,7 @@
 
 use core::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};
 
-use dfacs::real::Real;
+use dfacs_core::Real;
 
 /// `re + eps * e` with `e^2 = 0`.
 #[derive(Clone, Copy, Debug, PartialEq, PartialOrd)]

@@ -1,7 +1,8 @@
 //! Central-difference Jacobians and their comparison with exact ones, with
 //! the rounding floor that finite differences cannot get below.
 
-use dfacs::state::{NX, STATE_BLOCKS};
+use dfacs_core::blocks;
+use dfacs_core::state::NX;
 use nalgebra::{SMatrix, SVector};
 
 /// Central differences `(f(v + h e_j) - f(v - h e_j)) / (2h)` of `f` in each
@@ -47,8 +48,8 @@ pub fn compare<const N: usize>(
 ) -> f64 {
     let mut worst = (0.0, String::new());
     for j in 0..N {
-        for b in &STATE_BLOCKS {
-            let rows = b.range.clone();
+        for b in &blocks::X {
+            let rows = b.start..b.start + b.len;
             let scale = rows
                 .clone()
                 .map(|i| exact[(i, j)].abs())

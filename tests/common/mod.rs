@@ -6,16 +6,22 @@ pub mod dual;
 pub mod finite_difference;
 pub mod random;
 
-use dfacs::params::{NP, Params, ParamsOverride};
-use dfacs::real::Real;
-use dfacs::state::{NU, NW, NX, STATE_BLOCKS};
+use dfacs_core::Real;
+use dfacs_core::blocks::{self, Block};
+use dfacs_core::layout::names;
+use dfacs_core::params::{NP, Params};
+use dfacs_core::state::{NU, NW, NX};
+use dfacs_io::params::ParamsOverride;
 use nalgebra::DMatrix;
 use serde::Deserialize;
+
+/// Number of blocks of the state.
+pub const NB: usize = blocks::X.len();
 
 /// Where the test vectors live.
 pub const VECTORS_PATH: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/rhs-vectors.json");
 
-/// One test vector: `xdot = f(t, x, u, w, params)`.
+/// One test vector: `xdot = f(t, x, u, w, params)`, in this build's layout.
 #[derive(Clone, Debug)]
 pub struct RhsVector {
     pub label: String,
@@ -23,12 +29,15 @@ pub struct RhsVector {
     pub x: [f64; NX],
     pub u: [f64; NU],
     pub w: [f64; NW],
-    pub params: Params,
+    pub params: Params<f64>,
     pub xdot: [f64; NX],
 }
 
 #[derive(Deserialize)]
 struct VectorFile {
+    x_names: Vec<String>,
+    u_names: Vec<String>,
+    w_names: Vec<String>,
     vectors: Vec<RawVector>,
 }
 
@@ -44,10 +53,30 @@ struct RawVector {
     xdot: Vec<f64>,
 }
 
-fn array<const N: usize>(v: Vec<f64>, what: &str, label: &str) -> [f64; N] {
-    let len = v.len();
-    v.try_into()
-        .unwrap_or_else(|_| panic!("{label}: {what} has {len} entries, expected {N}"))
+/// The file's entries (named `file_names`) in this build's layout
+/// (`layout_names`), matched by name, so that a reordered layout reads the
+/// same vectors.
+fn by_name<const N: usize>(
+    values: &[f64],
+    file_names: &[String],
+    layout_names: &[&str; N],
+    what: &str,
+    label: &str,
+) -> [f64; N] {
+    assert_eq!(values.len(), file_names.len(), "{label}: {what} length");
+    assert_eq!(
+        file_names.len(),
+        N,
+        "{label}: {what} has {} names, the layout {N}",
+        file_names.len()
+    );
+    core::array::from_fn(|i| {
+        let k = file_names
+            .iter()
+            .position(|n| n == layout_names[i])
+            .unwrap_or_else(|| panic!("{label}: {what} has no entry {}", layout_names[i]));
+        values[k]
+    })
 }
 
 /// All vectors of the file. Their params go through the `dfacs rhs`
@@ -58,16 +87,16 @@ pub fn load_vectors() -> Vec<RhsVector> {
         .unwrap_or_else(|e| panic!("reading {VECTORS_PATH}: {e}"));
     let file: VectorFile =
         serde_json::from_str(&text).unwrap_or_else(|e| panic!("parsing {VECTORS_PATH}: {e}"));
+    let (xn, un, wn) = (&file.x_names, &file.u_names, &file.w_names);
     file.vectors
         .into_iter()
         .map(|raw| {
             let label = raw.label;
             let params = raw
                 .params
-                .clone()
-                .apply(Params::taiji())
+                .apply(&Params::taiji())
                 .unwrap_or_else(|e| panic!("{label}: {e}"));
-            let complete = raw.params.apply(Params::from_flat(&[f64::NAN; NP]));
+            let complete = raw.params.apply(&Params::from_flat(&[f64::NAN; NP]));
             assert_eq!(
                 complete.as_ref().ok(),
                 Some(&params),
@@ -75,10 +104,10 @@ pub fn load_vectors() -> Vec<RhsVector> {
             );
             RhsVector {
                 t: raw.t,
-                x: array(raw.x, "x", &label),
-                u: array(raw.u, "u", &label),
-                w: array(raw.w, "w", &label),
-                xdot: array(raw.xdot, "xdot", &label),
+                x: by_name(&raw.x, xn, &names::X, "x", &label),
+                u: by_name(&raw.u, un, &names::U, "u", &label),
+                w: by_name(&raw.w, wn, &names::W, "w", &label),
+                xdot: by_name(&raw.xdot, xn, &names::X, "xdot", &label),
                 params,
                 label,
             }
@@ -92,17 +121,22 @@ pub fn load_vectors() -> Vec<RhsVector> {
 /// comparison there is absolute against this tiny floor: effectively exact.
 pub const ZERO_BLOCK_FLOOR: f64 = 1e-300;
 
-/// Per state block (in `STATE_BLOCKS` order): the largest `|got - want|`
+/// The entries of a block.
+pub fn range(block: &Block) -> core::ops::Range<usize> {
+    block.start..block.start + block.len
+}
+
+/// Per state block (in [`blocks::X`] order): the largest `|got - want|`
 /// in the block divided by the largest `|want|` in the block, with the index
 /// in x where it occurs. NaN counts as infinitely wrong.
-pub fn block_scaled_errors(got: &[f64; NX], want: &[f64; NX]) -> [(f64, usize); 16] {
-    STATE_BLOCKS.clone().map(|block| {
-        let scale = want[block.range.clone()]
+pub fn block_scaled_errors(got: &[f64; NX], want: &[f64; NX]) -> [(f64, usize); NB] {
+    blocks::X.map(|block| {
+        let scale = want[range(&block)]
             .iter()
             .fold(0.0_f64, |m, v| m.max(v.abs()));
         let scale = if scale > 0.0 { scale } else { ZERO_BLOCK_FLOOR };
-        let mut worst = (0.0, block.range.start);
-        for i in block.range.clone() {
+        let mut worst = (0.0, block.start);
+        for i in range(&block) {
             let e = (got[i] - want[i]).abs() / scale;
             let e = if e.is_nan() { f64::INFINITY } else { e };
             if e > worst.0 {
@@ -116,8 +150,8 @@ pub fn block_scaled_errors(got: &[f64; NX], want: &[f64; NX]) -> [(f64, usize); 
 /// Largest block-scaled error over x (see [`block_scaled_errors`]).
 /// Returns (error, block name, index in x).
 pub fn max_block_scaled_error(got: &[f64; NX], want: &[f64; NX]) -> (f64, &'static str, usize) {
-    let mut worst = (0.0, STATE_BLOCKS[0].name, 0);
-    for (block, (e, i)) in STATE_BLOCKS.iter().zip(block_scaled_errors(got, want)) {
+    let mut worst = (0.0, "", 0);
+    for (block, (e, i)) in blocks::X.iter().zip(block_scaled_errors(got, want)) {
         if e > worst.0 {
             worst = (e, block.name, i);
         }
@@ -130,8 +164,8 @@ pub fn max_block_scaled_error(got: &[f64; NX], want: &[f64; NX]) -> (f64, &'stat
 /// the largest |reference| in the whole row block).
 pub fn jacobian_error(got: &DMatrix<f64>, want: &DMatrix<f64>, floor: f64) -> (f64, usize, usize) {
     let mut worst = (0.0, 0, 0);
-    for block in &STATE_BLOCKS {
-        let rows = block.range.clone();
+    for block in &blocks::X {
+        let rows = range(block);
         let block_max = want.rows_range(rows.clone()).amax();
         for col in 0..want.ncols() {
             let col_max = (rows.clone()).fold(0.0_f64, |m, r| m.max(want[(r, col)].abs()));
@@ -156,14 +190,10 @@ pub const DD_ROUND_TRIP: f64 = 7.888_609_052_210_118e-31;
 
 /// The largest magnitude over the blocks in `unit` of either state.
 fn largest<T: Real>(states: [&[T; NX]; 2], unit: &str) -> f64 {
-    STATE_BLOCKS
+    blocks::X
         .iter()
         .filter(|b| b.unit == unit)
-        .flat_map(|b| {
-            states
-                .into_iter()
-                .flat_map(move |s| s[b.range.clone()].iter())
-        })
+        .flat_map(|b| states.into_iter().flat_map(move |s| s[range(b)].iter()))
         .map(|v| v.to_f64().abs())
         .fold(0.0, f64::max)
 }
@@ -186,8 +216,8 @@ pub fn round_trip_error<T: Real>(
         largest([abs, rel], "rad/s"),
     );
     let mut worst = (0.0, "");
-    for block in &STATE_BLOCKS {
-        let range = block.range.clone();
+    for block in &blocks::X {
+        let range = range(block);
         let own = range
             .clone()
             .flat_map(|i| [abs[i], rel[i]])

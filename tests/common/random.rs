@@ -4,8 +4,8 @@
 
 use std::f64::consts::PI;
 
-use dfacs::params::{NP, Params};
-use dfacs::state::{NU, NW, NX};
+use dfacs_core::params::{NP, Params};
+use dfacs_core::state::{Control, Disturbance, NU, NW, NX, State};
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -25,7 +25,7 @@ pub struct Point {
     pub x: [f64; NX],
     pub u: [f64; NU],
     pub w: [f64; NW],
-    pub params: Params,
+    pub params: Params<f64>,
 }
 
 /// `count` points from `seed`, alternating realistic and exaggerated.
@@ -68,54 +68,53 @@ fn inertia(rng: &mut impl Rng, lo: f64, hi: f64) -> Matrix3<f64> {
     (j + j.transpose()) * 0.5
 }
 
-fn push(flat: &mut Vec<f64>, m: &Matrix3<f64>) {
-    for r in 0..3 {
-        for c in 0..3 {
-            flat.push(m[(r, c)]);
-        }
-    }
+/// Row-major rows of a matrix, the typed views' matrix form.
+fn rows(m: &Matrix3<f64>) -> [[f64; 3]; 3] {
+    core::array::from_fn(|r| core::array::from_fn(|c| m[(r, c)]))
 }
 
-fn params(rng: &mut impl Rng, regime: Regime) -> Params {
+fn array3(v: Vector3<f64>) -> [f64; 3] {
+    v.into()
+}
+
+/// Random parameters, each block drawn in the order of the original
+/// layout (so that a seed gives the same point whatever the layout's order).
+fn params(rng: &mut impl Rng, regime: Regime) -> Params<f64> {
     let big = regime == Regime::Exaggerated;
     let coupling = if big { 1e3 } else { 1.0 };
-    let mut p = Vec::with_capacity(NP);
-    p.push(1.32712440018e20 * (1.0 + sym(rng, 0.01)));
-    p.push(1.495978707e11 * (1.0 + sym(rng, 0.1)));
-    p.push(rng.random_range(1e9..5e9));
-    p.push(rng.random_range(0.0..2.0 * PI));
-    p.push(rng.random_range(0.0..2.0 * PI));
-    p.push(rng.random_range(300.0..800.0));
-    let j_s = if big {
+    let mut p = Params::from_flat(&[f64::NAN; NP]);
+    p.mu = 1.32712440018e20 * (1.0 + sym(rng, 0.01));
+    p.a = 1.495978707e11 * (1.0 + sym(rng, 0.1));
+    p.arm_length = rng.random_range(1e9..5e9);
+    p.theta_l0 = rng.random_range(0.0..2.0 * PI);
+    p.psi_0 = rng.random_range(0.0..2.0 * PI);
+    p.m_s = rng.random_range(300.0..800.0);
+    p.j_s = rows(&if big {
         inertia(rng, 50.0, 600.0)
     } else {
         inertia(rng, 180.0, 230.0)
-    };
-    push(&mut p, &j_s);
-    let m_m = rng.random_range(1.5..2.5);
-    p.push(m_m);
-    let j_m = if big {
+    });
+    p.m_m = rng.random_range(1.5..2.5);
+    p.j_m = rows(&if big {
         inertia(rng, 3e-4, 1.2e-3)
     } else {
         inertia(rng, 6.5e-4, 7.5e-4)
-    };
-    push(&mut p, &j_m);
-    for sign in [1.0, -1.0] {
-        p.extend(vec3(rng, 0.5).iter());
-        p.extend([rng.random_range(0.05..0.4), sym(rng, 0.05), sym(rng, 0.05)]);
-        p.push(sign * PI / 6.0 + sym(rng, 0.1));
-        push(&mut p, &inertia(rng, 0.3, 4.0));
-        p.push(rng.random_range(0.0..0.1));
-        p.push(rng.random_range(0.0..0.2));
-        push(&mut p, &(mat3(rng, 3e-6) * coupling)); // S_TT [N/m]
-        push(&mut p, &(mat3(rng, 1e-9) * coupling)); // S_RT [N/rad]
-        push(&mut p, &(mat3(rng, 1e-9) * coupling)); // S_TR [N m/m]
-        push(&mut p, &(mat3(rng, 1e-9) * coupling)); // S_RR [N m/rad]
-        push(&mut p, &(mat3(rng, 1e-10) * coupling)); // D_TT [N s/m]
-        push(&mut p, &(mat3(rng, 1e-13) * coupling)); // D_RR [N m s/rad]
+    });
+    for (a, sign) in p.assemblies.iter_mut().zip([1.0, -1.0]) {
+        a.b_s = array3(vec3(rng, 0.5));
+        a.b_m = [rng.random_range(0.05..0.4), sym(rng, 0.05), sym(rng, 0.05)];
+        a.gamma0 = sign * PI / 6.0 + sym(rng, 0.1);
+        a.j_oa = rows(&inertia(rng, 0.3, 4.0));
+        a.k_p = rng.random_range(0.0..0.1);
+        a.c_p = rng.random_range(0.0..0.2);
+        a.s_tt = rows(&(mat3(rng, 3e-6) * coupling)); // [N/m]
+        a.s_rt = rows(&(mat3(rng, 1e-9) * coupling)); // [N/rad]
+        a.s_tr = rows(&(mat3(rng, 1e-9) * coupling)); // [N m/m]
+        a.s_rr = rows(&(mat3(rng, 1e-9) * coupling)); // [N m/rad]
+        a.d_tt = rows(&(mat3(rng, 1e-10) * coupling)); // [N s/m]
+        a.d_rr = rows(&(mat3(rng, 1e-13) * coupling)); // [N m s/rad]
     }
-    let flat: [f64; NP] = p.try_into().expect("the layout has NP entries");
-    Params::from_flat(&flat)
+    p
 }
 
 fn quaternion_entries(q: &UnitQuaternion<f64>) -> [f64; 4] {
@@ -143,46 +142,55 @@ fn point(rng: &mut impl Rng, regime: Regime) -> Point {
     };
     let (zeta, dzeta) = if big { (0.5, 0.3) } else { (0.02, 1e-8) };
 
-    let mut x = Vec::with_capacity(NX);
-    x.extend((nominal_r + vec3(rng, dr)).iter());
-    x.extend(vec3(rng, dv).iter());
-    x.extend(quaternion_entries(&q_s));
-    x.extend(vec3(rng, rate).iter());
-    for _ in 0..2 {
-        x.extend(vec3(rng, tm_r).iter());
-        x.extend(vec3(rng, tm_v).iter());
-        x.extend(quaternion_entries(&rotation(rng, tm_angle)));
-        x.extend(vec3(rng, tm_rate).iter());
+    let mut x = State::from_flat(&[f64::NAN; NX]);
+    x.r_s = array3(nominal_r + vec3(rng, dr));
+    x.v_s = array3(vec3(rng, dv));
+    x.q_s = quaternion_entries(&q_s);
+    x.w_s = array3(vec3(rng, rate));
+    for tm in &mut x.tm {
+        tm.r_m = array3(vec3(rng, tm_r));
+        tm.v_m = array3(vec3(rng, tm_v));
+        tm.q_m = quaternion_entries(&rotation(rng, tm_angle));
+        tm.w_m = array3(vec3(rng, tm_rate));
     }
-    for _ in 0..2 {
-        x.push(sym(rng, zeta));
-        x.push(sym(rng, dzeta));
+    for oa in &mut x.oa {
+        oa.zeta = sym(rng, zeta);
+        oa.dzeta = sym(rng, dzeta);
     }
 
     let load = if big { 1e3 } else { 1.0 };
-    let mut u = Vec::with_capacity(NU);
-    let mut w = Vec::with_capacity(NW);
     // Spacecraft force and torque, per-TM force and torque, OA torques.
-    for (v, scales) in [
-        (&mut u, [1e-4, 1e-5, 1e-9, 1e-11, 1e-4]),
-        (&mut w, [5e-5, 1e-6, 1e-13, 1e-15, 1e-6]),
-    ] {
-        v.extend(vec3(rng, scales[0] * load).iter());
-        v.extend(vec3(rng, scales[1] * load).iter());
-        for _ in 0..2 {
-            v.extend(vec3(rng, scales[2] * load).iter());
-            v.extend(vec3(rng, scales[3] * load).iter());
-        }
-        v.push(sym(rng, scales[4] * load));
-        v.push(sym(rng, scales[4] * load));
+    let [us, ws] = [
+        [1e-4, 1e-5, 1e-9, 1e-11, 1e-4],
+        [5e-5, 1e-6, 1e-13, 1e-15, 1e-6],
+    ];
+    let mut u = Control::from_flat(&[f64::NAN; NU]);
+    u.f_t = array3(vec3(rng, us[0] * load));
+    u.m_t = array3(vec3(rng, us[1] * load));
+    for tm in &mut u.tm {
+        tm.f_e = array3(vec3(rng, us[2] * load));
+        tm.m_e = array3(vec3(rng, us[3] * load));
+    }
+    for oa in &mut u.oa {
+        oa.tau = sym(rng, us[4] * load);
+    }
+    let mut w = Disturbance::from_flat(&[f64::NAN; NW]);
+    w.f_ds = array3(vec3(rng, ws[0] * load));
+    w.m_ds = array3(vec3(rng, ws[1] * load));
+    for tm in &mut w.tm {
+        tm.f_dm = array3(vec3(rng, ws[2] * load));
+        tm.m_dm = array3(vec3(rng, ws[3] * load));
+    }
+    for oa in &mut w.oa {
+        oa.tau_d = sym(rng, ws[4] * load);
     }
 
     Point {
         regime,
         t: rng.random_range(0.0..3.2e7),
-        x: x.try_into().expect("the layout has NX entries"),
-        u: u.try_into().expect("the layout has NU entries"),
-        w: w.try_into().expect("the layout has NW entries"),
+        x: x.to_flat(),
+        u: u.to_flat(),
+        w: w.to_flat(),
         params,
     }
 }

@@ -1,7 +1,8 @@
 //! Each `#[no_panic]` function here fails the link unless the compiler proves
 //! that it cannot panic: the five generated functions, and one RK4 step of
-//! the generated model (`dfacs::integrate::rk4_step` on `RelativePath`,
-//! quaternion renormalisation included). Built by `.ci/run`; running it
+//! the generated model (`dfacs_core::integrate::rk4_step` on the
+//! `dfacs_core::plant::Plant` that `simulate` drives, with its stop flag and
+//! input checks, quaternion renormalisation included). Built by `.ci/run`; running it
 //! evaluates each once on the nominal state and prints a checksum.
 
 // no-panic rejects every function of an unoptimised build: say so plainly
@@ -11,10 +12,13 @@ compile_error!("build the no-panic check with --release (fat LTO, see Cargo.toml
 
 use std::hint::black_box;
 
-use dfacs::integrate::rk4_step;
-use dfacs::params::Params;
-use dfacs::relative::{ConstantInputs, RelativePath};
-use dfacs::state::State;
+use std::sync::atomic::AtomicBool;
+
+use dfacs_core::inputs::ConstantInputs;
+use dfacs_core::integrate::rk4_step;
+use dfacs_core::params::Params;
+use dfacs_core::plant::Plant;
+use dfacs_core::state::nominal;
 use dfacs_generated::{
     self as generated, NP, NU, NW, NX, jac_u::JAC_U_NNZ, jac_w::JAC_W_NNZ, jac_x::JAC_X_NNZ,
 };
@@ -79,7 +83,7 @@ fn rhs_and_jacobians(
 
 #[no_panic]
 fn rk4_step_generated(
-    system: &mut RelativePath<ConstantInputs>,
+    system: &mut Plant<'_, ConstantInputs>,
     t: f64,
     x: &[f64; NX],
     dt: f64,
@@ -96,7 +100,7 @@ fn canary(x: &[f64], i: usize) -> f64 {
 fn main() {
     let params = Params::taiji();
     let p = black_box(params.to_flat());
-    let x = black_box(State::nominal(&params).to_array());
+    let x = black_box(nominal(&params).to_flat());
     let (u, w) = (black_box([1e-6; NU]), black_box([1e-7; NW]));
     let t = black_box(1e5);
     let mut xdot = [0.0; NX];
@@ -108,7 +112,8 @@ fn main() {
     jac_u(t, &x, &u, &w, &p, &mut ju);
     jac_w(t, &x, &u, &w, &p, &mut jw);
     rhs_and_jacobians(t, &x, &u, &w, &p, &mut xdot, &mut jx, &mut ju, &mut jw);
-    let mut system = RelativePath::new(&params, ConstantInputs { u, w });
+    let stop = AtomicBool::new(false);
+    let mut system = Plant::new(&params, ConstantInputs { u, w }).with_stop(&stop);
     let x1 = rk4_step_generated(&mut system, t, &x, black_box(0.1));
     #[cfg(feature = "canary")]
     println!("{}", canary(&x, black_box(43)));

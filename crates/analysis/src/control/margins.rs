@@ -1,0 +1,203 @@
+//! Loop-at-a-time stability margins of the sampled closed loop, broken at
+//! the plant input: for loop j, the other 16 loops closed, the return ratio
+//! `l_j(z)` of input j around plant and controller, on the unit circle
+//! `z = e^(i w Ts)` up to the Nyquist frequency. The phase margin is read
+//! where `|l_j| = 1`; the gain margins where `l_j` crosses the negative
+//! real axis: upward (how much more gain) where `|l_j| < 1` and downward
+//! (how much less) where `|l_j| > 1`, which open-loop unstable loops (the
+//! destabilising test-mass stiffness) have.
+
+use nalgebra::{Complex, DMatrix};
+
+use super::design::{Design, DesignModel};
+
+/// Frequencies scanned per decade.
+const PER_DECADE: usize = 400;
+/// Lowest frequency scanned [rad/s]: below the slowest loop dynamics (the
+/// test-mass stiffness at 1.4e-3 rad/s) by two decades.
+const LOWEST: f64 = 1e-5;
+
+/// One loop's margins; `None` where the curve has no such crossing.
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub struct LoopMargins {
+    /// The loop's input (`F_T.1`, ...).
+    pub input: &'static str,
+    /// Gain crossover with the smallest phase margin [rad/s].
+    pub crossover: Option<f64>,
+    /// Smallest phase margin over the gain crossovers [deg].
+    pub phase_margin_deg: Option<f64>,
+    /// Smallest upward gain margin [dB].
+    pub gain_margin_up_db: Option<f64>,
+    /// Smallest downward gain margin [dB].
+    pub gain_margin_down_db: Option<f64>,
+}
+
+type CMatrix = DMatrix<Complex<f64>>;
+
+fn complex(m: &DMatrix<f64>) -> CMatrix {
+    m.map(|v| Complex::new(v, 0.0))
+}
+
+/// `C (z I - A)^-1 B + D` at `z`; `None` if z is a pole.
+fn response(
+    a: &CMatrix,
+    b: &CMatrix,
+    c: &CMatrix,
+    d: &CMatrix,
+    z: Complex<f64>,
+) -> Option<CMatrix> {
+    let n = a.nrows();
+    let shifted = CMatrix::identity(n, n) * z - a;
+    Some(c * shifted.lu().solve(b)? + d)
+}
+
+/// The controller as a discrete system from y to u (see
+/// [`super::design::closed_loop_matrix`]): `A_c = (A - B K)(I - L C)`,
+/// `B_c = (A - B K) L`, `C_c = -K (I - L C)`, `D_c = -K L`.
+fn controller(model: &DesignModel, k: &DMatrix<f64>, l: &DMatrix<f64>) -> [CMatrix; 4] {
+    let n = model.a.nrows();
+    let i_lc = DMatrix::identity(n, n) - l * &model.measure;
+    let a_bk = &model.a - &model.b * k;
+    [
+        complex(&(&a_bk * &i_lc)),
+        complex(&(&a_bk * l)),
+        complex(&(-(k * &i_lc))),
+        complex(&(-(k * l))),
+    ]
+}
+
+/// Return ratio of loop j with the others closed, from `G = K(z) P(z)`
+/// (u = G u at the plant input): `-(G_jj + G_jr (I - G_rr)^-1 G_rj)`.
+fn return_ratio(g: &CMatrix, j: usize) -> Option<Complex<f64>> {
+    let n = g.nrows();
+    let rest: Vec<usize> = (0..n).filter(|&i| i != j).collect();
+    let g_rr = g.select_rows(&rest).select_columns(&rest);
+    let g_rj = g.select_rows(&rest).column(j).into_owned();
+    let g_jr = g.row(j).select_columns(&rest);
+    let closed = (CMatrix::identity(n - 1, n - 1) - g_rr).lu().solve(&g_rj)?;
+    Some(-(g[(j, j)] + (g_jr * closed)[(0, 0)]))
+}
+
+fn frequencies(ts: f64) -> Vec<f64> {
+    let nyquist = std::f64::consts::PI / ts;
+    let decades = (nyquist / LOWEST).log10();
+    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+    let n = (decades * PER_DECADE as f64).ceil() as usize;
+    #[allow(clippy::cast_precision_loss)]
+    (0..n)
+        .map(|k| LOWEST * 10f64.powf(decades * k as f64 / n as f64))
+        .collect()
+}
+
+/// Each loop's margins, in the order of the loop inputs.
+pub fn loop_margins(design: &Design) -> Vec<LoopMargins> {
+    let model = &design.model;
+    let ts = design.spec.sample_period;
+    let (a, b, c) = (
+        complex(&model.a),
+        complex(&model.b),
+        complex(&model.measure),
+    );
+    let loops = design.structure.inputs.len();
+    let zero = CMatrix::zeros(design.structure.measured.len(), loops);
+    let [ac, bc, cc, dc] = controller(model, &design.gain, &design.estimator);
+    let omegas = frequencies(ts);
+    // l_j(w) for every loop, one row per frequency; None at a pole.
+    let curves: Vec<Option<Vec<Complex<f64>>>> = omegas
+        .iter()
+        .map(|w| {
+            let z = Complex::from_polar(1.0, w * ts);
+            let g = response(&ac, &bc, &cc, &dc, z)? * response(&a, &b, &c, &zero, z)?;
+            (0..loops).map(|j| return_ratio(&g, j)).collect()
+        })
+        .collect();
+    design
+        .structure
+        .input_names()
+        .iter()
+        .enumerate()
+        .map(|(j, input)| {
+            let points: Vec<(f64, Complex<f64>)> = omegas
+                .iter()
+                .zip(&curves)
+                .filter_map(|(w, row)| row.as_ref().map(|r| (*w, r[j])))
+                .collect();
+            margins_of(input, &points)
+        })
+        .collect()
+}
+
+/// Margins from a sampled curve `(w, l(w))`, crossings by linear
+/// interpolation between neighbouring samples.
+fn margins_of(input: &'static str, points: &[(f64, Complex<f64>)]) -> LoopMargins {
+    let mut out = LoopMargins {
+        input,
+        crossover: None,
+        phase_margin_deg: None,
+        gain_margin_up_db: None,
+        gain_margin_down_db: None,
+    };
+    let min = |slot: &mut Option<f64>, v: f64| {
+        if slot.is_none_or(|s| v < s) {
+            *slot = Some(v);
+        }
+    };
+    for pair in points.windows(2) {
+        let [(w0, l0), (w1, l1)] = [pair[0], pair[1]];
+        let (m0, m1) = (l0.norm().ln(), l1.norm().ln());
+        if (m0 <= 0.0) != (m1 <= 0.0) {
+            let s = m0 / (m0 - m1);
+            let l = l0 + (l1 - l0) * s;
+            let pm = 180.0 + l.arg().to_degrees();
+            let pm = if pm > 180.0 { pm - 360.0 } else { pm };
+            if out.phase_margin_deg.is_none_or(|p| pm.abs() < p.abs()) {
+                out.phase_margin_deg = Some(pm);
+                out.crossover = Some(w0 + (w1 - w0) * s);
+            }
+        }
+        // Crossing the negative real axis.
+        if (l0.im <= 0.0) != (l1.im <= 0.0) {
+            let s = l0.im / (l0.im - l1.im);
+            let l = l0 + (l1 - l0) * s;
+            if l.re < 0.0 {
+                let db = 20.0 * l.re.abs().log10();
+                if db < 0.0 {
+                    min(&mut out.gain_margin_up_db, -db);
+                } else {
+                    min(&mut out.gain_margin_down_db, db);
+                }
+            }
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `l(z) = k / (z (z - 1))`, a sampled integrator behind one sample
+    /// of delay: `|l| = k / (2 sin(w T / 2))`, phase `-(pi/2 + 3 w T / 2)`.
+    /// So the gain crossover is at `2 sin(w T / 2) = k` and the phase
+    /// crossover at `w T = pi/3`, where `|l| = k`.
+    #[test]
+    fn margins_of_a_delayed_sampled_integrator() {
+        let (k, ts) = (0.5, 0.1);
+        let points: Vec<(f64, Complex<f64>)> = (1..20000)
+            .map(|i| {
+                let w = f64::from(i) / 20000.0 * std::f64::consts::PI / ts;
+                let z = Complex::from_polar(1.0, w * ts);
+                (w, Complex::new(k, 0.0) / (z * (z - 1.0)))
+            })
+            .collect();
+        let m = margins_of("test", &points);
+        let wc = 2.0 * (k / 2.0f64).asin() / ts;
+        let pm = 90.0 - (1.5 * wc * ts).to_degrees();
+        assert!((m.crossover.unwrap() - wc).abs() < 1e-3 * wc, "{m:?}");
+        assert!((m.phase_margin_deg.unwrap() - pm).abs() < 1e-2, "{m:?}");
+        let gm = -20.0 * k.log10();
+        assert!((m.gain_margin_up_db.unwrap() - gm).abs() < 1e-3, "{m:?}");
+        assert_eq!(m.gain_margin_down_db, None);
+    }
+}

@@ -1,0 +1,11 @@
+//! Analysis on top of the DFACS core: linear models for controller
+//! synthesis ([`linear`]: linearisation, the reduced and discrete forms,
+//! modal analysis), the closed-loop controller designed on them
+//! ([`control`]: LQG, discrete Riccati, margins, the sampled law), spectra
+//! ([`spectrum`]: Welch) and the figures of a closed-loop run
+//! ([`closed_loop`]). Numbers only: no files, no printing.
+
+pub mod closed_loop;
+pub mod control;
+pub mod linear;
+pub mod spectrum;

@@ -1,0 +1,110 @@
+//! `run.json`: the scenario as resolved, the program version and the hash
+//! of the generated model, the run's statistics and warnings, and what each
+//! file holds.
+
+use std::io::{self, Write};
+use std::path::Path;
+
+use serde::Serialize;
+
+use super::write_atomic;
+use crate::scenario::Resolved;
+
+/// Which model produced the run: the generated layout's provenance.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ModelHash {
+    /// sha256 of the derivation sources the generated code came from.
+    pub derive_sha256: &'static str,
+    /// sha256 of the IR of the right-hand side (`generated/ir/rhs.json`).
+    pub rhs_ir_sha256: &'static str,
+    /// sha256 over the whole IR folder (docs: codegen/IR.md).
+    pub ir_sha256: &'static str,
+    pub casadi_version: &'static str,
+    pub codegen_version: &'static str,
+}
+
+/// The provenance of the generated model, from `dfacs-layout`.
+pub fn model_hash() -> ModelHash {
+    use dfacs_core::layout::provenance as p;
+    let rhs = p::IR_FILES
+        .iter()
+        .find(|(file, _)| *file == "rhs.json")
+        .map_or("unknown", |(_, sha)| sha);
+    ModelHash {
+        derive_sha256: p::DERIVE_SHA256,
+        rhs_ir_sha256: rhs,
+        ir_sha256: p::IR_SHA256,
+        casadi_version: p::CASADI_VERSION,
+        codegen_version: p::CODEGEN_VERSION,
+    }
+}
+
+/// How the run ended.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Status {
+    Complete,
+    /// Stopped early; the history ends at the failure.
+    Failed(String),
+    /// Stopped by an interrupt; the history ends at the last output before.
+    Interrupted(String),
+}
+
+/// Work and time of a run.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Work {
+    pub rows: usize,
+    pub end_time: f64,
+    pub rhs_evaluations: u64,
+    pub accepted_steps: u64,
+    pub rejected_steps: u64,
+    pub control_samples: u64,
+    pub wall_seconds: f64,
+}
+
+/// A file of the run folder.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct FileNote {
+    pub file: String,
+    pub holds: String,
+}
+
+/// Everything `run.json` holds.
+#[derive(Serialize)]
+pub struct RunRecord<'a> {
+    pub program: &'static str,
+    pub version: &'static str,
+    pub model: ModelHash,
+    /// The scenario file, or "embedded default".
+    pub origin: &'a str,
+    pub status: Status,
+    pub scenario: &'a Resolved,
+    pub work: Work,
+    pub warnings: &'a [String],
+    /// Each file of the folder and what it holds.
+    pub files: Vec<FileNote>,
+    /// Names and units of the history's columns (CSV header; `t` and the
+    /// columns of `x` in the `.npz`).
+    pub columns: Vec<String>,
+}
+
+impl RunRecord<'_> {
+    /// Writes the record as pretty JSON.
+    pub fn write(&self, path: &Path) -> io::Result<()> {
+        write_atomic(path, |out| {
+            serde_json::to_writer_pretty(&mut *out, self)?;
+            out.write_all(b"\n")
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_provenance_names_the_rhs_ir() {
+        let hash = model_hash();
+        assert_eq!(hash.rhs_ir_sha256.len(), 64, "{hash:?}");
+    }
+}

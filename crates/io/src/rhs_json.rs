@@ -1,0 +1,201 @@
+//! The `dfacs rhs` interface: one JSON request in, one JSON response out.
+//!
+//! Request: `{"t": s, "x": [43], "u": [20], "w": [20], "params": {...},
+//! "jacobians": false, "model": "generated"}`; `t` and `x` are required, `u`
+//! and `w` default to zeros, `params` to the Taiji default (partial at every
+//! level). Response: `{"xdot": [43]}`, plus `jac_x`, `jac_u`, `jac_w` as rows
+//! when `jacobians` is true.
+
+use std::fmt;
+
+use dfacs_core::blocks::{self, Kind};
+use dfacs_core::model::Model;
+use dfacs_core::params::Params;
+use dfacs_core::state::{NU, NW, NX};
+use dfacs_core::{Classified, Kind as ErrorKind};
+use nalgebra::SMatrix;
+use serde::{Deserialize, Serialize};
+
+use crate::params::ParamsOverride;
+
+/// Why a request was refused; `Display` is the one-line message for the user.
+#[derive(Debug, Clone, PartialEq)]
+pub enum RequestError {
+    /// Malformed JSON, a wrong type, or an unknown or missing field.
+    Json { path: String, message: String },
+    /// A vector with the wrong number of entries.
+    Length {
+        field: &'static str,
+        expected: usize,
+        got: usize,
+    },
+    /// A NaN or infinite input.
+    NonFinite { field: String },
+    /// A quaternion of zero length, whose attitude is undefined.
+    ZeroQuaternion { field: String },
+    /// Parameters that are not physical.
+    Params(String),
+    /// The model produced a NaN or infinity.
+    NonFiniteResult { output: String },
+}
+
+impl fmt::Display for RequestError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            RequestError::Json { path, message } if path.is_empty() || path == "." => {
+                write!(f, "invalid request: {message}")
+            }
+            RequestError::Json { path, message } => {
+                write!(f, "invalid request at {path}: {message}")
+            }
+            RequestError::Length {
+                field,
+                expected,
+                got,
+            } => write!(f, "{field}: expected {expected} entries, got {got}"),
+            RequestError::NonFinite { field } => write!(f, "{field}: not a finite number"),
+            RequestError::ZeroQuaternion { field } => {
+                write!(f, "{field}: quaternion has zero length")
+            }
+            RequestError::Params(message) => write!(f, "params: {message}"),
+            RequestError::NonFiniteResult { output } => {
+                write!(f, "the model returned a non-finite value in {output}")
+            }
+        }
+    }
+}
+
+impl std::error::Error for RequestError {}
+
+impl Classified for RequestError {
+    fn kind(&self) -> ErrorKind {
+        ErrorKind::Input
+    }
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Request {
+    t: f64,
+    x: Vec<f64>,
+    #[serde(default)]
+    u: Option<Vec<f64>>,
+    #[serde(default)]
+    w: Option<Vec<f64>>,
+    #[serde(default)]
+    params: Option<ParamsOverride>,
+    #[serde(default)]
+    jacobians: bool,
+    #[serde(default)]
+    model: ModelName,
+}
+
+#[derive(Deserialize, Default, Clone, Copy)]
+#[serde(rename_all = "lowercase")]
+enum ModelName {
+    #[default]
+    Generated,
+    Reference,
+}
+
+#[derive(Serialize)]
+struct Response {
+    xdot: Vec<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    jac_x: Option<Vec<Vec<f64>>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    jac_u: Option<Vec<Vec<f64>>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    jac_w: Option<Vec<Vec<f64>>>,
+}
+
+/// Evaluates one request given as JSON text and returns the response as JSON text.
+pub fn evaluate(request: &str) -> Result<String, RequestError> {
+    let mut de = serde_json::Deserializer::from_str(request);
+    let req: Request =
+        serde_path_to_error::deserialize(&mut de).map_err(|e| RequestError::Json {
+            path: e.path().to_string(),
+            message: e.inner().to_string(),
+        })?;
+    de.end().map_err(|e| RequestError::Json {
+        path: String::new(),
+        message: e.to_string(),
+    })?;
+
+    let t = req.t;
+    if !t.is_finite() {
+        return Err(RequestError::NonFinite { field: "t".into() });
+    }
+    let x: [f64; NX] = fixed("x", &req.x)?;
+    let u: [f64; NU] = req.u.as_deref().map_or(Ok([0.0; NU]), |u| fixed("u", u))?;
+    let w: [f64; NW] = req.w.as_deref().map_or(Ok([0.0; NW]), |w| fixed("w", w))?;
+    let quaternions = blocks::X.iter().filter(|b| b.kind == Kind::Quaternion);
+    for block in quaternions {
+        if blocks::entries(&x, block).iter().all(|&q| q == 0.0) {
+            return Err(RequestError::ZeroQuaternion {
+                field: format!("x.{}", block.name),
+            });
+        }
+    }
+    let params = req
+        .params
+        .unwrap_or_default()
+        .apply(&Params::taiji())
+        .map_err(|e| RequestError::Params(e.to_string()))?;
+
+    let model = match req.model {
+        ModelName::Generated => Model::Generated,
+        ModelName::Reference => Model::Reference,
+    };
+    let xdot = model.rhs(t, &x, &u, &w, &params);
+    finite("xdot", &xdot)?;
+    let mut response = Response {
+        xdot: xdot.to_vec(),
+        jac_x: None,
+        jac_u: None,
+        jac_w: None,
+    };
+    if req.jacobians {
+        let jac = model.jacobians(t, &x, &u, &w, &params);
+        response.jac_x = Some(rows("jac_x", &jac.x)?);
+        response.jac_u = Some(rows("jac_u", &jac.u)?);
+        response.jac_w = Some(rows("jac_w", &jac.w)?);
+    }
+    serde_json::to_string(&response).map_err(|e| RequestError::Json {
+        path: String::new(),
+        message: e.to_string(),
+    })
+}
+
+/// A checked fixed-size copy of a finite input vector.
+fn fixed<const N: usize>(field: &'static str, values: &[f64]) -> Result<[f64; N], RequestError> {
+    let array: [f64; N] = values.try_into().map_err(|_| RequestError::Length {
+        field,
+        expected: N,
+        got: values.len(),
+    })?;
+    match array.iter().position(|v| !v.is_finite()) {
+        Some(k) => Err(RequestError::NonFinite {
+            field: format!("{field}[{k}]"),
+        }),
+        None => Ok(array),
+    }
+}
+
+fn finite(output: &str, values: &[f64]) -> Result<(), RequestError> {
+    match values.iter().position(|v| !v.is_finite()) {
+        Some(k) => Err(RequestError::NonFiniteResult {
+            output: format!("{output}[{k}]"),
+        }),
+        None => Ok(()),
+    }
+}
+
+/// Row-major nested lists, the layout numpy and MATLAB read as a matrix.
+fn rows<const R: usize, const C: usize>(
+    output: &str,
+    m: &SMatrix<f64, R, C>,
+) -> Result<Vec<Vec<f64>>, RequestError> {
+    finite(output, m.as_slice())?;
+    Ok(m.row_iter().map(|r| r.iter().copied().collect()).collect())
+}

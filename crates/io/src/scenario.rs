@@ -1,0 +1,1128 @@
+//! The scenario file of `dfacs simulate`: what to simulate, as TOML.
+//!
+//! A scenario names the parameters (partial overrides of the Taiji default,
+//! the names of the `dfacs rhs` JSON), the initial state (offsets from the
+//! nominal operating point), the integrator and its tolerances, the span
+//! and output interval, the control law (a linear feedback, or the LQG
+//! controller designed on the linear model), the disturbance models and
+//! seeded noise.
+//! [`Scenario::parse`] reads it strictly (unknown fields are errors that
+//! name the line); [`Scenario::resolve`] checks the physics and builds what
+//! the driver runs. The embedded default is `scenarios/taiji-default.toml`.
+
+use core::fmt;
+use core::marker::PhantomData;
+use core::ops::Range;
+use std::sync::OnceLock;
+
+use dfacs_analysis::control::design::LqgSpec;
+use dfacs_core::blocks::{self, Block, Kind};
+use dfacs_core::inputs::{
+    ConstantDisturbance, DisturbanceModel, Disturbances, Feature, FeedbackTerm, LinearFeedback,
+    SolarRadiationPressure,
+};
+use dfacs_core::integrate::{Adaptive, Method};
+use dfacs_core::noise::HeldWhiteNoise;
+use dfacs_core::params::Params;
+use dfacs_core::rotation::{from_rotation_vector, mul};
+use dfacs_core::simulate::Integrator;
+use dfacs_core::state::{NU, NW, NX, nominal, quaternion};
+use nalgebra::{Vector3, Vector4};
+use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
+use serde::ser::{SerializeMap, Serializer};
+use serde::{Deserialize, Serialize};
+
+use crate::params::{ParamsJson, ParamsOverride};
+
+/// The embedded default scenario, as `dfacs scenario --print-default` writes it.
+pub const TAIJI_DEFAULT_TOML: &str = include_str!("../../../scenarios/taiji-default.toml");
+
+/// Most output rows a run may ask for (the history is held in memory).
+pub const MAX_OUTPUT_ROWS: f64 = 1e7;
+
+/// Most control samples of an LQG run (each is logged for the spectra,
+/// 24 bytes).
+pub const MAX_LOGGED_SAMPLES: f64 = 1e7;
+
+/// How far an initial quaternion offset (`dq_*`) may be from unit length.
+pub const OFFSET_QUATERNION_TOLERANCE: f64 = 1e-9;
+
+/// A scenario as read from its file.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// Names the run (and its default output folder).
+    pub name: String,
+    /// Simulated time from t = 0 [s].
+    pub span: f64,
+    /// Time between output rows [s]; the span's end is always a row.
+    pub output_interval: f64,
+    /// Partial overrides of the Taiji default parameters.
+    #[serde(default)]
+    pub params: ParamsOverride,
+    /// Offsets of the initial state from the nominal operating point.
+    #[serde(default)]
+    pub initial: Initial,
+    #[serde(default)]
+    pub integrator: IntegratorSpec,
+    /// The control input u; none means u = 0.
+    #[serde(default)]
+    pub control: Option<ControlSpec>,
+    /// The LQG controller designed on the linear model, instead of `[control]`.
+    #[serde(default)]
+    pub controller: Option<LqgSpec>,
+    /// Seeded white noise held with the controller's samples.
+    #[serde(default)]
+    pub noise: Option<NoiseSpec>,
+    /// Disturbance models; their inputs add up.
+    #[serde(default, rename = "disturbance")]
+    pub disturbances: Vec<DisturbanceSpec>,
+    #[serde(default)]
+    pub housing: Housing,
+}
+
+/// Offsets of the initial state from the nominal operating point
+/// (docs/model.md section 8), in the state's frames and units, by block of
+/// x: `r_M1 = [1e-6, 0, 0]`, `zeta1 = 1e-4`. An attitude takes a rotation
+/// vector [rad] named after its small angles (`dtheta_s`, also spelt
+/// `dth_s` as in the linear model), or a unit quaternion `dq_s`, applied in
+/// the body frame after the nominal attitude (`q = q_nominal (x) dq`).
+/// Names and sizes are checked while reading, so errors carry the line.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Initial {
+    /// (name as given, what it sets, values) in file order.
+    pub entries: Vec<(String, Offset, Vec<f64>)>,
+}
+
+/// What an entry of `[initial]` sets.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Offset {
+    /// Added to a block of x.
+    Add(&'static Block),
+    /// A rotation vector turning a quaternion block.
+    Rotation(&'static Block),
+    /// A unit quaternion turning a quaternion block.
+    Quaternion(&'static Block),
+}
+
+/// The spelling of a quaternion block's rotation-vector offset: its small
+/// angles' name with `dth_` written out as `dtheta_` (`dtheta_s`).
+fn rotation_name(angles: &str) -> String {
+    match angles.strip_prefix("dth_") {
+        Some(rest) => format!("dtheta_{rest}"),
+        None => angles.to_owned(),
+    }
+}
+
+/// The block of x a state or feature name picks: `Add` for a block that is
+/// not a quaternion, `Rotation` for a quaternion's small angles (`dth_s`,
+/// `dtheta_s`), `Quaternion` for `d` and its name (`dq_s`, where `quaternion`
+/// allows it).
+fn state_entry(name: &str, quaternion: bool) -> Option<Offset> {
+    blocks::X.iter().find_map(|b| match (b.kind, b.angles) {
+        (Kind::Quaternion, Some(angles)) => {
+            if name == angles || name == rotation_name(angles) {
+                Some(Offset::Rotation(b))
+            } else if quaternion && name.strip_prefix('d') == Some(b.name) {
+                Some(Offset::Quaternion(b))
+            } else {
+                None
+            }
+        }
+        _ => (name == b.name).then_some(Offset::Add(b)),
+    })
+}
+
+/// The names `[initial]` takes, for messages.
+fn initial_names() -> &'static [&'static str] {
+    static NAMES: OnceLock<Vec<&'static str>> = OnceLock::new();
+    NAMES.get_or_init(|| {
+        let mut names = Vec::new();
+        for b in &blocks::X {
+            match (b.kind, b.angles) {
+                (Kind::Quaternion, Some(angles)) => {
+                    names.push(&*Box::leak(rotation_name(angles).into_boxed_str()));
+                    names.push(&*Box::leak(format!("d{}", b.name).into_boxed_str()));
+                }
+                _ => names.push(b.name),
+            }
+        }
+        names
+    })
+}
+
+/// One `[initial]` value, checked against what it sets.
+struct InitialValue(Offset);
+
+impl<'de> de::DeserializeSeed<'de> for InitialValue {
+    type Value = Vec<f64>;
+    fn deserialize<D: Deserializer<'de>>(self, d: D) -> Result<Vec<f64>, D::Error> {
+        match self.0 {
+            Offset::Add(b) if b.len == 1 => f64::deserialize(d).map(|v| vec![v]),
+            Offset::Add(b) => {
+                let values = Vec::<f64>::deserialize(d)?;
+                if values.len() == b.len {
+                    Ok(values)
+                } else {
+                    Err(de::Error::invalid_length(
+                        values.len(),
+                        &&*format!("{} entries", b.len),
+                    ))
+                }
+            }
+            Offset::Rotation(_) => <[f64; 3]>::deserialize(d).map(|v| v.to_vec()),
+            Offset::Quaternion(_) => <[f64; 4]>::deserialize(d).map(|v| v.to_vec()),
+        }
+    }
+}
+
+/// A key of `[initial]`, refused while it is read so that the error
+/// carries the key's position.
+struct InitialKey;
+
+impl<'de> de::DeserializeSeed<'de> for InitialKey {
+    type Value = (String, Offset);
+    fn deserialize<D: Deserializer<'de>>(self, d: D) -> Result<Self::Value, D::Error> {
+        let key = String::deserialize(d)?;
+        match state_entry(&key, true) {
+            Some(offset) => Ok((key, offset)),
+            None => Err(de::Error::unknown_field(&key, initial_names())),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for Initial {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = Initial;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a table of offsets by block of x")
+            }
+            fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Initial, A::Error> {
+                let mut entries: Vec<(String, Offset, Vec<f64>)> = Vec::new();
+                while let Some((key, offset)) = map.next_key_seed(InitialKey)? {
+                    if entries.iter().any(|(k, _, _)| *k == key) {
+                        return Err(de::Error::custom(format!("duplicate field `{key}`")));
+                    }
+                    let values = map.next_value_seed(InitialValue(offset))?;
+                    entries.push((key, offset, values));
+                }
+                Ok(Initial { entries })
+            }
+        }
+        d.deserialize_map(V)
+    }
+}
+
+impl Serialize for Initial {
+    fn serialize<Z: Serializer>(&self, s: Z) -> Result<Z::Ok, Z::Error> {
+        let mut map = s.serialize_map(Some(self.entries.len()))?;
+        for (key, _, values) in &self.entries {
+            match values.as_slice() {
+                [one] => map.serialize_entry(key, one)?,
+                _ => map.serialize_entry(key, values)?,
+            }
+        }
+        map.end()
+    }
+}
+
+/// Which integrator runs the scenario.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum MethodName {
+    /// Classic RK4 with a fixed step.
+    Rk4,
+    /// Dormand-Prince 5(4), adaptive.
+    #[default]
+    Dopri5,
+    /// Dormand-Prince 8(5,3), adaptive.
+    Dop853,
+}
+
+/// `[integrator]`.
+#[derive(Clone, Debug, Default, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct IntegratorSpec {
+    #[serde(default)]
+    pub method: MethodName,
+    /// RK4: the largest step [s]. Steps are equal between consecutive
+    /// output and sample instants.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub step: Option<f64>,
+    /// Adaptive: relative tolerance (default [`DEFAULT_RTOL`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rtol: Option<f64>,
+    /// Adaptive: absolute tolerance per state block, in the block's unit
+    /// (defaults in [`default_atol`]).
+    #[serde(default, skip_serializing_if = "NamedBlocks::is_empty")]
+    pub atol: NamedBlocks<StateBlocks>,
+    /// Adaptive: the largest step [s].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_step: Option<f64>,
+}
+
+/// Default relative tolerance of the adaptive methods.
+pub const DEFAULT_RTOL: f64 = 1e-10;
+
+/// Default absolute tolerance of a state block, in its unit: far below the
+/// scale of each block (positions of 1.7e9 m, test-mass offsets of
+/// micrometres, angles of microradians); `None` for a block the defaults do
+/// not know (a scenario must then give it).
+pub fn default_atol(block: &Block) -> Option<f64> {
+    if block.kind == Kind::Quaternion {
+        return Some(1e-12);
+    }
+    Some(match block.member.map_or(block.name, |m| m.key) {
+        "r_s" => 1e-3,
+        "v_s" => 1e-9,
+        "r_M" | "zeta" => 1e-12,
+        "w_s" | "v_M" | "w_M" | "dzeta" => 1e-15,
+        _ => return None,
+    })
+}
+
+/// `[control]`: `u = u0 + sum of feedback terms`, sampled every
+/// `sample_period` and held (zero-order hold), or evaluated continuously
+/// without one.
+#[derive(Clone, Debug, Default, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControlSpec {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sample_period: Option<f64>,
+    /// Constant part, by block of u (`F_T`, `M_T`, `F_E1`, ..., `tau_2`).
+    #[serde(default, skip_serializing_if = "NamedBlocks::is_empty")]
+    pub u0: NamedBlocks<InputBlocks>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub feedback: Vec<FeedbackSpec>,
+}
+
+/// `[[control.feedback]]`: `u[input] += gain * (state - nominal)`.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct FeedbackSpec {
+    /// A block of u.
+    pub input: String,
+    /// A non-quaternion block of x, or an attitude error `dtheta_s`,
+    /// `dtheta_M1`, `dtheta_M2` (small angles from the nominal attitude).
+    pub state: String,
+    /// Full gain, one row per entry of `input`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gain: Option<Vec<Vec<f64>>>,
+    /// Diagonal gain, when `input` and `state` have the same size.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub diagonal: Option<Vec<f64>>,
+}
+
+/// `[noise]`: white noise of one-sided ASD per entry, drawn at each
+/// control sample and held over it.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct NoiseSpec {
+    /// Seed of the ChaCha8 generator: equal seeds give equal runs.
+    pub seed: u64,
+    /// Actuator noise added to u, by block [unit of u / sqrt(Hz)].
+    #[serde(default, skip_serializing_if = "NamedBlocks::is_empty")]
+    pub u: NamedBlocks<InputBlocks>,
+    /// External noise added to w, by block [unit of w / sqrt(Hz)].
+    #[serde(default, skip_serializing_if = "NamedBlocks::is_empty")]
+    pub w: NamedBlocks<DisturbanceBlocks>,
+}
+
+/// `[[disturbance]]`, by `type`.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(tag = "type", rename_all = "lowercase", deny_unknown_fields)]
+pub enum DisturbanceSpec {
+    /// A constant w, by block (`F_DS`, `M_DS`, `F_DM1`, ..., `tau_D2`).
+    Constant { w: NamedBlocks<DisturbanceBlocks> },
+    /// Solar radiation pressure on a Sun-facing panel.
+    Srp {
+        /// Panel area [m^2].
+        area: f64,
+        /// Specular reflectivity [0, 1].
+        reflectivity: f64,
+        /// Centre of pressure from the spacecraft CoM, SRF [m].
+        #[serde(default)]
+        centre_of_pressure: [f64; 3],
+    },
+}
+
+/// `[housing]`: the test-mass gaps, for the warning when a test mass
+/// leaves its housing (the model has no contact).
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Housing {
+    /// Gap between a centred test mass and its electrode housing along the
+    /// ORF axes x, y, z [m].
+    pub gap: [f64; 3],
+}
+
+impl Default for Housing {
+    /// LPF: 4.0 mm along x; 2.9 mm, the smaller of the y/z values (docs/parameters.md).
+    fn default() -> Self {
+        Housing {
+            gap: [4.0e-3, 2.9e-3, 2.9e-3],
+        }
+    }
+}
+
+/// The blocks a [`NamedBlocks`] map may name.
+pub trait BlockSet {
+    /// The blocks, in layout order.
+    const BLOCKS: &'static [Block];
+    /// Whether each block takes one number for all its entries (tolerances).
+    const SCALAR: bool;
+    /// Their names, for "expected one of" messages.
+    fn names() -> &'static [&'static str];
+}
+
+/// Blocks of x, one number each (tolerances).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct StateBlocks;
+/// Blocks of u.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct InputBlocks;
+/// Blocks of w.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct DisturbanceBlocks;
+
+fn names_of(
+    blocks: &'static [Block],
+    cell: &'static OnceLock<Vec<&'static str>>,
+) -> &'static [&'static str] {
+    cell.get_or_init(|| blocks.iter().map(|b| b.name).collect())
+}
+
+impl BlockSet for StateBlocks {
+    const BLOCKS: &'static [Block] = &blocks::X;
+    const SCALAR: bool = true;
+    fn names() -> &'static [&'static str] {
+        static NAMES: OnceLock<Vec<&'static str>> = OnceLock::new();
+        names_of(Self::BLOCKS, &NAMES)
+    }
+}
+
+impl BlockSet for InputBlocks {
+    const BLOCKS: &'static [Block] = &blocks::U;
+    const SCALAR: bool = false;
+    fn names() -> &'static [&'static str] {
+        static NAMES: OnceLock<Vec<&'static str>> = OnceLock::new();
+        names_of(Self::BLOCKS, &NAMES)
+    }
+}
+
+impl BlockSet for DisturbanceBlocks {
+    const BLOCKS: &'static [Block] = &blocks::W;
+    const SCALAR: bool = false;
+    fn names() -> &'static [&'static str] {
+        static NAMES: OnceLock<Vec<&'static str>> = OnceLock::new();
+        names_of(Self::BLOCKS, &NAMES)
+    }
+}
+
+/// A table of values by block name, e.g. `{ F_T = [0, 0, 1e-5], tau_1 = 0 }`.
+/// Names and sizes are checked while reading, so errors carry the line.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct NamedBlocks<S> {
+    /// (block, values) in file order; a block appears at most once.
+    pub entries: Vec<(Block, Vec<f64>)>,
+    set: PhantomData<S>,
+}
+
+impl<S> NamedBlocks<S> {
+    pub fn is_empty(&self) -> bool {
+        self.entries.is_empty()
+    }
+
+    /// The value given for `name`, if any.
+    pub fn get(&self, name: &str) -> Option<&[f64]> {
+        self.entries
+            .iter()
+            .find(|(b, _)| b.name == name)
+            .map(|(_, v)| v.as_slice())
+    }
+
+    /// The flat vector with the given blocks filled in, zero elsewhere.
+    fn flat<const N: usize>(&self) -> [f64; N] {
+        let mut out = [0.0; N];
+        for (block, values) in &self.entries {
+            for (slot, v) in blocks::entries_mut(&mut out, block).iter_mut().zip(values) {
+                *slot = *v;
+            }
+        }
+        out
+    }
+}
+
+/// The value of one block: one number or a list of numbers, checked
+/// against the block inside the visitor, so that errors carry the value's
+/// position in the file.
+struct BlockValues<S> {
+    key: String,
+    set: PhantomData<S>,
+}
+
+impl<S: BlockSet> BlockValues<S> {
+    fn check<E: de::Error>(self, values: Vec<f64>) -> Result<(Block, Vec<f64>), E> {
+        let Some(block) = S::BLOCKS.iter().find(|b| b.name == self.key) else {
+            return Err(de::Error::unknown_field(&self.key, S::names()));
+        };
+        let (key, n) = (&self.key, values.len());
+        match (S::SCALAR, n) {
+            (true, 1) => Ok((*block, vec![values[0]; block.len])),
+            (true, _) => Err(de::Error::custom(format!(
+                "`{key}` takes one number, got {n}"
+            ))),
+            (false, _) if n == block.len => Ok((*block, values)),
+            (false, _) => Err(de::Error::custom(format!(
+                "`{key}` has {} entries, got {n}",
+                block.len
+            ))),
+        }
+    }
+}
+
+impl<'de, S: BlockSet> de::DeserializeSeed<'de> for BlockValues<S> {
+    type Value = (Block, Vec<f64>);
+    fn deserialize<D: Deserializer<'de>>(self, d: D) -> Result<Self::Value, D::Error> {
+        d.deserialize_any(self)
+    }
+}
+
+impl<'de, S: BlockSet> Visitor<'de> for BlockValues<S> {
+    type Value = (Block, Vec<f64>);
+    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        f.write_str("a number or a list of numbers")
+    }
+    fn visit_f64<E: de::Error>(self, v: f64) -> Result<Self::Value, E> {
+        self.check(vec![v])
+    }
+    #[allow(clippy::cast_precision_loss)] // TOML integers as numbers
+    fn visit_i64<E: de::Error>(self, v: i64) -> Result<Self::Value, E> {
+        self.check(vec![v as f64])
+    }
+    #[allow(clippy::cast_precision_loss)]
+    fn visit_u64<E: de::Error>(self, v: u64) -> Result<Self::Value, E> {
+        self.check(vec![v as f64])
+    }
+    fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Self::Value, A::Error> {
+        let mut values = Vec::new();
+        while let Some(v) = seq.next_element::<f64>()? {
+            values.push(v);
+        }
+        self.check(values)
+    }
+}
+
+impl<'de, S: BlockSet> Deserialize<'de> for NamedBlocks<S> {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V<S>(PhantomData<S>);
+        impl<'de, S: BlockSet> Visitor<'de> for V<S> {
+            type Value = NamedBlocks<S>;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a table of values by block name")
+            }
+            fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Self::Value, A::Error> {
+                let mut entries = Vec::new();
+                while let Some(key) = map.next_key::<String>()? {
+                    entries.push(map.next_value_seed(BlockValues::<S> {
+                        key,
+                        set: PhantomData,
+                    })?);
+                }
+                Ok(NamedBlocks {
+                    entries,
+                    set: PhantomData,
+                })
+            }
+        }
+        d.deserialize_map(V(PhantomData))
+    }
+}
+
+impl<S: BlockSet> Serialize for NamedBlocks<S> {
+    fn serialize<Z: Serializer>(&self, s: Z) -> Result<Z::Ok, Z::Error> {
+        let mut map = s.serialize_map(Some(self.entries.len()))?;
+        for (block, values) in &self.entries {
+            if S::SCALAR || values.len() == 1 {
+                map.serialize_entry(block.name, &values[0])?;
+            } else {
+                map.serialize_entry(block.name, values)?;
+            }
+        }
+        map.end()
+    }
+}
+
+/// Why a scenario is refused. `Display` gives `ORIGIN[:LINE:COL]: FIELD: RULE`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ScenarioError {
+    /// The file (or "embedded default").
+    pub origin: String,
+    /// 1-based line and column, for errors found while reading.
+    pub position: Option<(usize, usize)>,
+    /// The field's path, e.g. `initial.dq_s` or `disturbance[0].area`.
+    pub field: String,
+    /// What is wrong: the rule it breaks, and the value.
+    pub message: String,
+}
+
+impl fmt::Display for ScenarioError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", self.origin)?;
+        if let Some((line, col)) = self.position {
+            write!(f, ":{line}:{col}")?;
+        }
+        if self.field.is_empty() {
+            write!(f, ": {}", self.message)
+        } else {
+            write!(f, ": {}: {}", self.field, self.message)
+        }
+    }
+}
+
+impl std::error::Error for ScenarioError {}
+
+/// 1-based line and column of byte `offset` in `text`.
+fn line_col(text: &str, offset: usize) -> (usize, usize) {
+    let before = &text[..offset.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    (line, col)
+}
+
+/// The scenario as resolved: everything the run used, for `run.json`, and
+/// the models the driver runs.
+#[derive(Serialize)]
+pub struct Resolved {
+    pub name: String,
+    pub span: f64,
+    pub output_interval: f64,
+    /// All parameters, the overrides applied.
+    #[serde(serialize_with = "params_json")]
+    pub params: Params<f64>,
+    /// The offsets as given.
+    pub initial: Initial,
+    /// The initial state x(0) (layout of docs/model.md section 4).
+    pub x0: Vec<f64>,
+    /// The integrator with every default filled in.
+    pub integrator: IntegratorSpec,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub control: Option<ControlSpec>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub controller: Option<LqgSpec>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub noise: Option<NoiseSpec>,
+    pub disturbances: Vec<DisturbanceSpec>,
+    pub housing: Housing,
+    /// Settings given but not used, and similar notes for the user.
+    pub notes: Vec<String>,
+}
+
+fn params_json<S: Serializer>(p: &Params<f64>, s: S) -> Result<S::Ok, S::Error> {
+    ParamsJson(p).serialize(s)
+}
+
+/// The control law a scenario asks for.
+pub enum Law {
+    /// u = 0.
+    None,
+    /// `[control]`: a linear feedback, sampled every `period` or continuous.
+    Feedback {
+        law: Box<LinearFeedback>,
+        period: Option<f64>,
+    },
+    /// `[controller]`: the LQG controller, to be designed on the linear
+    /// model (`dfacs-analysis`) before the run.
+    Lqg(LqgSpec),
+}
+
+impl Law {
+    /// The sample period of a sampled law.
+    pub fn period(&self) -> Option<f64> {
+        match self {
+            Law::None | Law::Feedback { period: None, .. } => None,
+            Law::Feedback { period, .. } => *period,
+            Law::Lqg(spec) => Some(spec.sample_period),
+        }
+    }
+}
+
+/// The driver's inputs built from a scenario.
+pub struct RunInputs {
+    pub integrator: Integrator,
+    pub x0: [f64; NX],
+    pub law: Law,
+    pub noise: Option<HeldWhiteNoise>,
+    pub disturbances: Disturbances,
+}
+
+impl Scenario {
+    /// Reads a scenario from TOML text; `origin` names it in errors.
+    pub fn parse(text: &str, origin: &str) -> Result<Self, ScenarioError> {
+        let fail = |e: toml::de::Error, field: String| ScenarioError {
+            origin: origin.to_owned(),
+            position: e.span().map(|s| line_col(text, s.start)),
+            field,
+            message: e.message().trim_end().to_owned(),
+        };
+        let de = toml::Deserializer::parse(text).map_err(|e| fail(e, String::new()))?;
+        serde_path_to_error::deserialize(de).map_err(|e| {
+            let path = e.path().to_string();
+            let field = if path == "." { String::new() } else { path };
+            fail(e.into_inner(), field)
+        })
+    }
+
+    /// The embedded default: the Taiji default with drag-free control and
+    /// solar radiation pressure (see the file for why).
+    pub fn taiji_default() -> Result<Self, ScenarioError> {
+        Self::parse(TAIJI_DEFAULT_TOML, "embedded default scenario")
+    }
+
+    /// Checks the values against the physics and builds the run's inputs;
+    /// an LQG controller is left to design ([`Law::Lqg`]).
+    pub fn resolve(&self, origin: &str) -> Result<(Resolved, RunInputs), ScenarioError> {
+        let bad = |field: &str, message: String| ScenarioError {
+            origin: origin.to_owned(),
+            position: None,
+            field: field.to_owned(),
+            message,
+        };
+        positive(self.span).map_err(|m| bad("span", m))?;
+        positive(self.output_interval).map_err(|m| bad("output_interval", m))?;
+        if self.output_interval > self.span {
+            return Err(bad(
+                "output_interval",
+                format!(
+                    "must be at most the span ({} s), got {} s",
+                    self.span, self.output_interval
+                ),
+            ));
+        }
+        let rows = (self.span / self.output_interval).floor() + 2.0;
+        if rows > MAX_OUTPUT_ROWS {
+            return Err(bad(
+                "output_interval",
+                format!("gives {rows:e} output rows, more than {MAX_OUTPUT_ROWS:e}"),
+            ));
+        }
+        let params = self
+            .params
+            .apply(&Params::taiji())
+            .map_err(|e| bad("params", e.to_string()))?;
+        let x0 = self.initial.state(&params).map_err(|(f, m)| bad(&f, m))?;
+        let mut notes = Vec::new();
+        let (integrator_spec, integrator) = self
+            .integrator
+            .build(&mut notes)
+            .map_err(|(f, m)| bad(&f, m))?;
+        let x_nominal = nominal(&params).to_flat();
+        let law = match (&self.control, &self.controller) {
+            (Some(_), Some(_)) => {
+                return Err(bad(
+                    "controller",
+                    "give either [control] (a linear feedback) or [controller] (the LQG design), not both"
+                        .to_owned(),
+                ));
+            }
+            (Some(c), None) => {
+                let (law, period) = c.build(&x_nominal).map_err(|(f, m)| bad(&f, m))?;
+                Law::Feedback {
+                    law: Box::new(law),
+                    period,
+                }
+            }
+            (None, Some(spec)) => {
+                // Every sample of the LQG law is logged for the spectra.
+                let samples = self.span / spec.sample_period;
+                if samples > MAX_LOGGED_SAMPLES {
+                    return Err(bad(
+                        "controller.sample_period",
+                        format!(
+                            "gives {samples:e} control samples over the span, more than the \
+                             {MAX_LOGGED_SAMPLES:e} a closed-loop run logs"
+                        ),
+                    ));
+                }
+                spec.check().map_err(|e| bad("controller", e.to_string()))?;
+                Law::Lqg(spec.clone())
+            }
+            (None, None) => Law::None,
+        };
+        let noise = match &self.noise {
+            None => None,
+            Some(n) => {
+                let Some(period) = law.period() else {
+                    return Err(bad(
+                        "noise",
+                        "noise is held over control samples: it needs a sampled control law \
+                         ([controller], or [control] with sample_period)"
+                            .to_owned(),
+                    ));
+                };
+                let (asd_u, asd_w): ([f64; NU], [f64; NW]) = (n.u.flat(), n.w.flat());
+                for (field, values) in [("noise.u", &asd_u[..]), ("noise.w", &asd_w[..])] {
+                    if let Some(k) = values.iter().position(|v| !(*v >= 0.0 && v.is_finite())) {
+                        return Err(bad(
+                            field,
+                            format!(
+                                "entry {k}: an ASD must be non-negative and finite, got {}",
+                                values[k]
+                            ),
+                        ));
+                    }
+                }
+                Some(HeldWhiteNoise::new(n.seed, period, &asd_u, &asd_w))
+            }
+        };
+        let mut models = Disturbances::default();
+        for (i, d) in self.disturbances.iter().enumerate() {
+            models.0.push(
+                d.build()
+                    .map_err(|(f, m)| bad(&format!("disturbance[{i}].{f}"), m))?,
+            );
+        }
+        for (axis, g) in ["x", "y", "z"].iter().zip(self.housing.gap) {
+            positive(g).map_err(|m| bad(&format!("housing.gap.{axis}"), m))?;
+        }
+        let resolved = Resolved {
+            name: self.name.clone(),
+            span: self.span,
+            output_interval: self.output_interval,
+            params,
+            initial: self.initial.clone(),
+            x0: x0.to_vec(),
+            integrator: integrator_spec,
+            control: self.control.clone(),
+            controller: self.controller.clone(),
+            noise: self.noise.clone(),
+            disturbances: self.disturbances.clone(),
+            housing: self.housing.clone(),
+            notes,
+        };
+        let run = RunInputs {
+            integrator,
+            x0,
+            law,
+            noise,
+            disturbances: models,
+        };
+        Ok((resolved, run))
+    }
+}
+
+/// A field error before the origin is known: (field, message).
+type FieldError = (String, String);
+
+fn positive(v: f64) -> Result<(), String> {
+    if v > 0.0 && v.is_finite() {
+        Ok(())
+    } else {
+        Err(format!("must be positive and finite, got {v}"))
+    }
+}
+
+fn finite(field: &str, values: &[f64]) -> Result<(), FieldError> {
+    match values.iter().position(|v| !v.is_finite()) {
+        Some(k) if values.len() == 1 => Err((
+            field.to_owned(),
+            format!("not a finite number ({})", values[k]),
+        )),
+        Some(k) => Err((
+            format!("{field}[{k}]"),
+            format!("not a finite number ({})", values[k]),
+        )),
+        None => Ok(()),
+    }
+}
+
+impl Initial {
+    /// The nominal state of `params` with the offsets applied.
+    fn state(&self, params: &Params<f64>) -> Result<[f64; NX], FieldError> {
+        let mut x = nominal(params).to_flat();
+        for (k, (key, offset, values)) in self.entries.iter().enumerate() {
+            let field = format!("initial.{key}");
+            finite(&field, values)?;
+            match offset {
+                Offset::Add(block) => {
+                    for (slot, v) in blocks::entries_mut(&mut x, block).iter_mut().zip(values) {
+                        *slot += v;
+                    }
+                }
+                Offset::Rotation(block) | Offset::Quaternion(block) => {
+                    let turns_it = |o: &Offset| match o {
+                        Offset::Rotation(b) | Offset::Quaternion(b) => b.name == block.name,
+                        Offset::Add(_) => false,
+                    };
+                    if self.entries.iter().take(k).any(|(_, o, _)| turns_it(o)) {
+                        // Named at the quaternion spelling, whatever the
+                        // order the file's table is read in.
+                        let rotation = block.angles.map_or(String::new(), rotation_name);
+                        let quaternion = format!("d{}", block.name);
+                        return Err((
+                            format!("initial.{quaternion}"),
+                            format!("give at most one of {rotation} and {quaternion}"),
+                        ));
+                    }
+                    let dq = match offset {
+                        Offset::Rotation(_) => {
+                            from_rotation_vector(&Vector3::from_column_slice(values))
+                        }
+                        _ => {
+                            let q = Vector4::from_column_slice(values);
+                            let norm = q.norm();
+                            if (norm - 1.0).abs() > OFFSET_QUATERNION_TOLERANCE {
+                                return Err((
+                                    field,
+                                    format!(
+                                        "must be a unit quaternion (| |q| - 1 | <= \
+                                         {OFFSET_QUATERNION_TOLERANCE:e}), got |q| = {norm}"
+                                    ),
+                                ));
+                            }
+                            q
+                        }
+                    };
+                    let slot = blocks::entries_mut(&mut x, block);
+                    let q0 = quaternion(<[f64; 4]>::try_from(&*slot).unwrap_or([f64::NAN; 4]));
+                    for (s, v) in slot.iter_mut().zip(mul(&q0, &dq).iter()) {
+                        *s = *v;
+                    }
+                }
+            }
+        }
+        Ok(x)
+    }
+}
+
+impl IntegratorSpec {
+    /// The spec with its defaults filled in, and the driver's integrator.
+    fn build(&self, notes: &mut Vec<String>) -> Result<(IntegratorSpec, Integrator), FieldError> {
+        let field = |f: &str| format!("integrator.{f}");
+        if self.method == MethodName::Rk4 {
+            let Some(step) = self.step else {
+                return Err((field("step"), "required with method = \"rk4\"".into()));
+            };
+            positive(step).map_err(|m| (field("step"), m))?;
+            for (name, given) in [
+                ("rtol", self.rtol.is_some()),
+                ("atol", !self.atol.is_empty()),
+                ("max_step", self.max_step.is_some()),
+            ] {
+                if given {
+                    notes.push(format!("integrator.{name} is not used by rk4"));
+                }
+            }
+            let spec = IntegratorSpec {
+                method: MethodName::Rk4,
+                step: Some(step),
+                rtol: None,
+                atol: NamedBlocks::default(),
+                max_step: None,
+            };
+            return Ok((spec, Integrator::Rk4 { step }));
+        }
+        if self.step.is_some() {
+            notes.push(
+                "integrator.step is used by rk4 only; adaptive methods choose their steps".into(),
+            );
+        }
+        let rtol = self.rtol.unwrap_or(DEFAULT_RTOL);
+        positive(rtol).map_err(|m| (field("rtol"), m))?;
+        let mut atol_blocks = NamedBlocks::<StateBlocks>::default();
+        for block in &blocks::X {
+            let name = field(&format!("atol.{}", block.name));
+            let value = match self.atol.get(block.name) {
+                Some(v) => v.first().copied().unwrap_or(f64::NAN),
+                None => default_atol(block).ok_or_else(|| {
+                    (
+                        name.clone(),
+                        "has no default for this block: give one".to_owned(),
+                    )
+                })?,
+            };
+            positive(value).map_err(|m| (name, m))?;
+            atol_blocks.entries.push((*block, vec![value; block.len]));
+        }
+        let mut settings = Adaptive::new(rtol, atol_blocks.flat());
+        if let Some(h) = self.max_step {
+            positive(h).map_err(|m| (field("max_step"), m))?;
+            settings.max_step = h;
+        }
+        let method = match self.method {
+            MethodName::Dop853 => Method::Dop853,
+            _ => Method::DormandPrince5,
+        };
+        let spec = IntegratorSpec {
+            method: self.method,
+            step: None,
+            rtol: Some(rtol),
+            atol: atol_blocks,
+            max_step: self.max_step,
+        };
+        Ok((
+            spec,
+            Integrator::Adaptive {
+                method,
+                settings: Box::new(settings),
+            },
+        ))
+    }
+}
+
+/// A state feature by name: a non-quaternion block of x, or the small-angle
+/// attitude error of a quaternion block (`dtheta_s`, also spelt `dth_s`).
+fn state_feature(name: &str) -> Option<Feature> {
+    match state_entry(name, false)? {
+        Offset::Add(block) => Some(Feature::Offset(block.start..block.start + block.len)),
+        Offset::Rotation(block) => Some(Feature::Attitude { at: block.start }),
+        Offset::Quaternion(_) => None,
+    }
+}
+
+/// Names a [`FeedbackSpec::state`] may take, for messages.
+fn state_feature_names() -> String {
+    let names: Vec<String> = blocks::X
+        .iter()
+        .map(|b| match (b.kind, b.angles) {
+            (Kind::Quaternion, Some(angles)) => rotation_name(angles),
+            _ => b.name.to_owned(),
+        })
+        .collect();
+    names.join(", ")
+}
+
+impl FeedbackSpec {
+    fn build(&self, field: &str) -> Result<FeedbackTerm, FieldError> {
+        let f = |name: &str| format!("{field}.{name}");
+        let input: Range<usize> = blocks::named(&blocks::U, &self.input)
+            .map(|b| b.start..b.start + b.len)
+            .map_err(|e| {
+                (
+                    f("input"),
+                    format!(
+                        "unknown input block `{}`, expected one of {}",
+                        e.name,
+                        e.expected.join(", ")
+                    ),
+                )
+            })?;
+        let feature = state_feature(&self.state).ok_or_else(|| {
+            (
+                f("state"),
+                format!(
+                    "unknown state `{}`, expected one of {}",
+                    self.state,
+                    state_feature_names()
+                ),
+            )
+        })?;
+        let (rows, cols) = (input.len(), feature.len());
+        let shape = format!("{} from {}", self.input, self.state);
+        let gain = match (&self.gain, &self.diagonal) {
+            (Some(g), None) => {
+                if g.len() != rows || g.iter().any(|r| r.len() != cols) {
+                    return Err((
+                        f("gain"),
+                        format!("must be {rows} x {cols} ({shape}), as rows"),
+                    ));
+                }
+                g.concat()
+            }
+            (None, Some(d)) => {
+                if rows != cols || d.len() != rows {
+                    return Err((
+                        f("diagonal"),
+                        format!(
+                            "needs input and state of one size and {rows} entries ({shape}, {rows} x {cols})"
+                        ),
+                    ));
+                }
+                let mut g = vec![0.0; rows * cols];
+                for (i, v) in d.iter().enumerate() {
+                    g[i * cols + i] = *v;
+                }
+                g
+            }
+            _ => {
+                return Err((
+                    field.to_owned(),
+                    "give exactly one of gain and diagonal".into(),
+                ));
+            }
+        };
+        finite(
+            &f(if self.gain.is_some() {
+                "gain"
+            } else {
+                "diagonal"
+            }),
+            &gain,
+        )?;
+        Ok(FeedbackTerm {
+            input,
+            feature,
+            gain,
+        })
+    }
+}
+
+impl ControlSpec {
+    fn build(&self, x_ref: &[f64; NX]) -> Result<(LinearFeedback, Option<f64>), FieldError> {
+        if let Some(t) = self.sample_period {
+            positive(t).map_err(|m| ("control.sample_period".to_owned(), m))?;
+        }
+        let u0: [f64; NU] = self.u0.flat();
+        finite("control.u0", &u0)?;
+        let terms = self
+            .feedback
+            .iter()
+            .enumerate()
+            .map(|(i, t)| t.build(&format!("control.feedback[{i}]")))
+            .collect::<Result<_, _>>()?;
+        let law = LinearFeedback {
+            u0,
+            x_ref: *x_ref,
+            terms,
+        };
+        Ok((law, self.sample_period))
+    }
+}
+
+impl DisturbanceSpec {
+    fn build(&self) -> Result<Box<dyn DisturbanceModel>, FieldError> {
+        match self {
+            DisturbanceSpec::Constant { w } => {
+                let w: [f64; NW] = w.flat();
+                finite("w", &w)?;
+                Ok(Box::new(ConstantDisturbance(w)))
+            }
+            DisturbanceSpec::Srp {
+                area,
+                reflectivity,
+                centre_of_pressure,
+            } => {
+                if !(*area >= 0.0 && area.is_finite()) {
+                    return Err((
+                        "area".into(),
+                        format!("must be non-negative and finite, got {area}"),
+                    ));
+                }
+                if !(0.0..=1.0).contains(reflectivity) {
+                    return Err((
+                        "reflectivity".into(),
+                        format!("must be within [0, 1], got {reflectivity}"),
+                    ));
+                }
+                finite("centre_of_pressure", centre_of_pressure)?;
+                Ok(Box::new(SolarRadiationPressure {
+                    area: *area,
+                    reflectivity: *reflectivity,
+                    centre_of_pressure: *centre_of_pressure,
+                }))
+            }
+        }
+    }
+}

@@ -1,0 +1,65 @@
+//! The generated blocks of each input (`dfacs-layout`), with what the
+//! runtime asks of them: a block's entries in a flat vector, the block that
+//! holds an entry, a block by name with the names it could have been, and
+//! a block's path in the parameter files.
+
+pub use dfacs_layout::blocks::{Block, Kind, Member, P, U, W, X, X_QUATERNIONS, find};
+
+/// The entries of `block` in the flat vector `flat` (empty if `flat` is
+/// shorter, which the layout's own vectors never are).
+pub fn entries<'a, T>(flat: &'a [T], block: &Block) -> &'a [T] {
+    flat.get(block.start..block.start + block.len)
+        .unwrap_or(&[])
+}
+
+/// The entries of `block` in `flat`, to write.
+pub fn entries_mut<'a, T>(flat: &'a mut [T], block: &Block) -> &'a mut [T] {
+    flat.get_mut(block.start..block.start + block.len)
+        .unwrap_or(&mut [])
+}
+
+/// The block of `blocks` that holds entry `i`.
+pub fn containing(blocks: &'static [Block], i: usize) -> Option<&'static Block> {
+    blocks
+        .iter()
+        .find(|b| (b.start..b.start + b.len).contains(&i))
+}
+
+/// The block of `blocks` named `name`, or an error naming the names there are.
+pub fn named(blocks: &'static [Block], name: &str) -> Result<&'static Block, UnknownBlock> {
+    find(blocks, name).ok_or_else(|| UnknownBlock {
+        name: name.to_owned(),
+        expected: blocks.iter().map(|b| b.name).collect(),
+    })
+}
+
+/// A block name that the layout does not have.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct UnknownBlock {
+    pub name: String,
+    /// The names it could have been, in layout order.
+    pub expected: Vec<&'static str>,
+}
+
+impl core::fmt::Display for UnknownBlock {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        write!(
+            f,
+            "unknown block `{}`, expected one of {}",
+            self.name,
+            self.expected.join(", ")
+        )
+    }
+}
+
+impl std::error::Error for UnknownBlock {}
+
+/// A block's path in the `dfacs rhs` JSON and the scenario `[params]`: its
+/// name (`J_S`), or for a member of a group `group[index].key` with the
+/// 0-based index of the list (`assemblies[1].J_OA`).
+pub fn path(block: &Block) -> String {
+    match &block.member {
+        Some(m) => format!("{}[{}].{}", m.group, m.instance - 1, m.key),
+        None => block.name.to_owned(),
+    }
+}

@@ -1,0 +1,72 @@
+//! Classic fourth-order Runge-Kutta with a fixed step.
+
+use super::{IntegrationError, OdeSystem, Stats, check_finite, check_interrupt, combine, is_after};
+use crate::scalar::Real;
+
+/// Integrates from `t0` to `t_end` with steps of `h`; the last step is
+/// shorter where needed to end exactly on `t_end`. Step k starts at
+/// `t0 + k h` (no accumulated rounding of t). `observe` sees the initial
+/// state and every accepted state.
+pub fn integrate_rk4<T: Real, const N: usize>(
+    system: &mut impl OdeSystem<T, N>,
+    t0: T,
+    x0: [T; N],
+    t_end: T,
+    h: T,
+    mut observe: impl FnMut(T, &[T; N]),
+) -> Result<([T; N], Stats), IntegrationError> {
+    if !is_after(h, T::zero()) || !is_after(t_end, t0) {
+        return Err(IntegrationError::InvalidSettings(format!(
+            "RK4 needs a positive step and t_end > t0 (step {:e} s, span {:e}..{:e} s)",
+            h.to_f64(),
+            t0.to_f64(),
+            t_end.to_f64()
+        )));
+    }
+    let mut stats = Stats::default();
+    let mut x = x0;
+    let mut t = t0;
+    check_finite(system, t, &x)?;
+    observe(t, &x);
+    let mut k: u64 = 0;
+    while t < t_end {
+        k += 1;
+        // u64 -> f64 is exact below 2^53 steps.
+        #[allow(clippy::cast_precision_loss)]
+        let next = t0 + T::from_f64(k as f64) * h;
+        let t_next = if next < t_end { next } else { t_end };
+        x = rk4_step(system, t, &x, t_next - t);
+        stats.rhs_evaluations += 4;
+        t = t_next;
+        check_finite(system, t, &x)?;
+        stats.accepted += 1;
+        observe(t, &x);
+        check_interrupt(system, t)?;
+    }
+    Ok((x, stats))
+}
+
+/// One RK4 step of `dt` from (t, x), projected back onto the manifold. Its
+/// own function, without faults or output, so that a release build can prove
+/// it panic-free (`checks/no-panic`).
+pub fn rk4_step<T: Real, const N: usize>(
+    system: &mut impl OdeSystem<T, N>,
+    t: T,
+    x: &[T; N],
+    dt: T,
+) -> [T; N] {
+    let half = T::ratio(1, 2);
+    let one = T::from_f64(1.0);
+    let two = T::from_f64(2.0);
+    let k1 = system.derivative(t, x);
+    let k2 = system.derivative(t + half * dt, &combine(x, half * dt, [(one, &k1)]));
+    let k3 = system.derivative(t + half * dt, &combine(x, half * dt, [(one, &k2)]));
+    let k4 = system.derivative(t + dt, &combine(x, dt, [(one, &k3)]));
+    let mut x_new = combine(
+        x,
+        dt * T::ratio(1, 6),
+        [(one, &k1), (two, &k2), (two, &k3), (one, &k4)],
+    );
+    system.project(&mut x_new);
+    x_new
+}

@@ -1,0 +1,100 @@
+//! Exact Jacobians of the reference model by forward-mode dual numbers
+//! (num-dual): each column is the derivative carried by one seeded dual
+//! component.
+
+use nalgebra::{SMatrix, SVector};
+use num_dual::{DualSVec64, jacobian};
+
+use crate::params::Params;
+use crate::reference::rhs;
+use crate::state::{NU, NW, NX};
+
+/// df/dx, df/du and df/dw as dense matrices.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Jacobians {
+    /// `df/dx` (NX x NX).
+    pub x: SMatrix<f64, NX, NX>,
+    /// `df/du` (NX x NU).
+    pub u: SMatrix<f64, NX, NU>,
+    /// `df/dw` (NX x NW).
+    pub w: SMatrix<f64, NX, NW>,
+}
+
+fn lift<const N: usize, const D: usize>(v: &[f64; N]) -> [DualSVec64<D>; N] {
+    v.map(DualSVec64::from_re)
+}
+
+/// `df/dx` (NX x NX) of the reference.
+pub fn dfdx(
+    t: f64,
+    x: &[f64; NX],
+    u: &[f64; NU],
+    w: &[f64; NW],
+    p: &Params<f64>,
+) -> SMatrix<f64, NX, NX> {
+    let f = |xd: SVector<DualSVec64<NX>, NX>| {
+        SVector::from(rhs(
+            DualSVec64::from_re(t),
+            &xd.into(),
+            &lift(u),
+            &lift(w),
+            p,
+        ))
+    };
+    jacobian(f, &SVector::from(*x)).1
+}
+
+/// `df/du` (NX x NU) of the reference.
+pub fn dfdu(
+    t: f64,
+    x: &[f64; NX],
+    u: &[f64; NU],
+    w: &[f64; NW],
+    p: &Params<f64>,
+) -> SMatrix<f64, NX, NU> {
+    let f = |ud: SVector<DualSVec64<NU>, NU>| {
+        SVector::from(rhs(
+            DualSVec64::from_re(t),
+            &lift(x),
+            &ud.into(),
+            &lift(w),
+            p,
+        ))
+    };
+    jacobian(f, &SVector::from(*u)).1
+}
+
+/// `df/dw` (NX x NW) of the reference.
+pub fn dfdw(
+    t: f64,
+    x: &[f64; NX],
+    u: &[f64; NU],
+    w: &[f64; NW],
+    p: &Params<f64>,
+) -> SMatrix<f64, NX, NW> {
+    let f = |wd: SVector<DualSVec64<NW>, NW>| {
+        SVector::from(rhs(
+            DualSVec64::from_re(t),
+            &lift(x),
+            &lift(u),
+            &wd.into(),
+            p,
+        ))
+    };
+    jacobian(f, &SVector::from(*w)).1
+}
+
+/// All three Jacobians of the reference at (t, x, u, w).
+pub fn reference_jacobians(
+    t: f64,
+    x: &[f64; NX],
+    u: &[f64; NU],
+    w: &[f64; NW],
+    p: &Params<f64>,
+) -> Jacobians {
+    Jacobians {
+        x: dfdx(t, x, u, w, p),
+        u: dfdu(t, x, u, w, p),
+        w: dfdw(t, x, u, w, p),
+    }
+}
