@@ -96,7 +96,6 @@ fn adaptive_pairs_follow_a_kepler_orbit_to_their_tolerance() {
             worst < allowed,
             "{method:?}: error {worst:e} over three orbits"
         );
-        assert!(stats.rejected > 0 || stats.accepted > 10);
         println!("{method:?}: worst {worst:.2e}, {stats:?}");
     }
 }

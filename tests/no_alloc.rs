@@ -23,6 +23,7 @@ thread_local! {
 
 // SAFETY: defers every call to `System`; the counter is a const-initialised
 // thread local, which never allocates.
+#[allow(unsafe_code, reason = "a global allocator is an unsafe trait")]
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
         ALLOCATIONS.with(|n| n.set(n.get() + 1));

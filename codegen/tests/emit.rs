@@ -2,6 +2,13 @@
 //! dead code, unused parameters, crate-level lint allowances, index
 //! constants and their clashes, the typed views.
 
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    reason = "test helpers outside #[test] functions: a failed test is a panic"
+)]
+
 use dfacs_codegen::ir::{self, IrFile, Model};
 use dfacs_codegen::{EmittedFile, emit};
 use serde_json::{Value, json};

@@ -2,6 +2,12 @@
 //! numbers: the toy model against its closed form, and every op against the
 //! semantics table of IR.md, bit for bit, at special values too.
 
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    reason = "test helpers outside #[test] functions: a failed test is a panic"
+)]
 // math.rs switches on `feature = "std"`, a feature of the generated crate
 // that dfacs-codegen does not have; here it is always off (libm).
 #![allow(unexpected_cfgs)]

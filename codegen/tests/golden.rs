@@ -4,6 +4,13 @@
 //! After a deliberate change to the emitted code, refresh the fixture with
 //! `DFACS_BLESS=1 cargo test -p dfacs-codegen --test golden`.
 
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    reason = "test helpers outside #[test] functions: a failed test is a panic"
+)]
+
 use std::path::{Path, PathBuf};
 
 use dfacs_codegen::{EmittedFile, GENERATED_MARK, emit, generate, ir, rustfmt_all};

@@ -2,6 +2,13 @@
 //! message naming the vector and block, so that the emitted views, tables
 //! and defaults cannot disagree with each other.
 
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    reason = "test helpers outside #[test] functions: a failed test is a panic"
+)]
+
 use dfacs_codegen::layout::{self, Kind, Rule};
 use serde_json::{Value, json};
 

@@ -1,6 +1,13 @@
 //! The IR reader rejects every malformed file with a one-line message that
 //! says what is wrong (and, through read_file/read_dir, in which file).
 
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    reason = "test helpers outside #[test] functions: a failed test is a panic"
+)]
+
 use std::path::{Path, PathBuf};
 
 use dfacs_codegen::ir::{self, Instr};

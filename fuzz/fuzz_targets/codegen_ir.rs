@@ -2,6 +2,7 @@
 //! an error, never a panic; what they accept, the emitters turn into source
 //! or an error. A function is emitted against the committed model's layout.
 #![no_main]
+#![forbid(unsafe_code)]
 
 use std::sync::OnceLock;
 

@@ -1,6 +1,7 @@
 //! Scenario reader: any text parses and resolves to a run or an error, never
 //! a panic.
 #![no_main]
+#![forbid(unsafe_code)]
 
 use dfacs_io::scenario::Scenario;
 use libfuzzer_sys::fuzz_target;

@@ -2,8 +2,10 @@
 //! that it cannot panic: the five generated functions, and one RK4 step of
 //! the generated model (`dfacs_core::integrate::rk4_step` on the
 //! `dfacs_core::plant::Plant` that `simulate` drives, with its stop flag and
-//! input checks, quaternion renormalisation included). Built by `.ci/run`; running it
-//! evaluates each once on the nominal state and prints a checksum.
+//! input checks, quaternion renormalisation included). Built by `.ci/run`;
+//! running it evaluates each once on the nominal state and prints a checksum.
+
+#![forbid(unsafe_code)]
 
 // no-panic rejects every function of an unoptimised build: say so plainly
 // rather than with a link error for each function.

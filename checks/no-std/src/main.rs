@@ -4,6 +4,7 @@
 //! state and exits 0 only if every output is finite. The C runtime of the
 //! host provides `_start` and calls `main`; nothing from std is linked.
 #![no_std]
+#![deny(unsafe_code)]
 #![no_main]
 
 use core::panic::PanicInfo;
@@ -18,9 +19,14 @@ fn panic(_: &PanicInfo) -> ! {
 
 // The C library: its start-up code calls `main`; memset comes from it.
 #[link(name = "c")]
+#[allow(unsafe_code, reason = "linking the C runtime is an extern block")]
 unsafe extern "C" {}
 
 /// The entry point the C runtime calls.
+#[allow(
+    unsafe_code,
+    reason = "the C runtime finds `main` by its unmangled name"
+)]
 #[unsafe(no_mangle)]
 pub extern "C" fn main(_argc: i32, _argv: *const *const u8) -> i32 {
     // A state away from the singular zero one: unit quaternions, the
