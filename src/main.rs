@@ -33,7 +33,8 @@ enum Command {
     /// Evaluate f(t, x, u, w, p), and optionally its Jacobians, for one JSON request on stdin.
     ///
     /// Input: {"t": s, "x": [...], "u": [...], "w": [...], "params": {...},
-    /// "jacobians": false, "model": "generated" | "reference"}.
+    /// "jacobians": false, "model": "generated" | "reference"}; "u" and "w" may
+    /// also name blocks, {"F_DM1": [...]}, the others zero.
     /// Output: {"xdot": [...]} plus "jac_x", "jac_u", "jac_w" (rows) with jacobians.
     Rhs,
     /// Print the state and f at the nominal operating point of the Taiji default.

@@ -9,7 +9,7 @@ use std::process::{Command, Stdio};
 use common::{assert_refusal, load_vectors, max_block_scaled_error};
 use dfacs_core::layout::index::x as at;
 use dfacs_core::params::Params;
-use dfacs_core::state::{NU, NW, NX, nominal};
+use dfacs_core::state::{Control, Disturbance, NU, NW, NX, nominal};
 use dfacs_io::params::ParamsJson;
 use serde_json::{Value, json};
 
@@ -125,6 +125,50 @@ fn missing_and_unknown_fields_are_refused() {
     assert_refused(
         &json!({"t": 0, "x": nominal_x(), "model": "casadi"}).to_string(),
         "model",
+    );
+}
+
+/// Inputs by block name are the flat vectors with those blocks filled in
+/// and zeros elsewhere, to the bit.
+#[test]
+fn inputs_by_block_name_are_the_flat_inputs() {
+    let (mut u, mut w) = (
+        Control::from_flat(&[0.0; NU]),
+        Disturbance::from_flat(&[0.0; NW]),
+    );
+    u.f_t = [1e-5, -2e-5, 3e-6];
+    u.oa[1].tau = 4e-7;
+    w.tm[0].f_dm = [1e-14, 0.0, -3e-14];
+    w.oa[0].tau_d = 2e-9;
+    let flat = json!({"t": 1e4, "x": nominal_x(), "u": u.to_flat().to_vec(),
+        "w": w.to_flat().to_vec(), "jacobians": true});
+    let named = json!({"t": 1e4, "x": nominal_x(),
+        "u": {"F_T": u.f_t, "tau_2": u.oa[1].tau},
+        "w": {"F_DM1": w.tm[0].f_dm, "tau_D1": w.oa[0].tau_d}, "jacobians": true});
+    let (code, by_flat, _) = run(&flat.to_string());
+    assert_eq!(code, 0);
+    let (code, by_name, err) = run(&named.to_string());
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(by_flat, by_name);
+    for (input, needle) in [
+        (
+            json!({"F_DX": [0, 0, 0]}),
+            "w.F_DX: unknown field `F_DX`, expected one of `F_DS`",
+        ),
+        (json!({"F_DM1": [1e-14, 0]}), "`F_DM1` has 3 entries, got 2"),
+        (json!({"tau_D1": [1, 2]}), "`tau_D1` has 1 entries, got 2"),
+    ] {
+        assert_refused(
+            &json!({"t": 0, "x": nominal_x(), "w": input}).to_string(),
+            needle,
+        );
+    }
+    assert_refused(
+        &format!(
+            r#"{{"t": 0, "x": {:?}, "u": {{"F_T": [0, 0, 0], "F_T": [1, 0, 0]}}}}"#,
+            nominal_x()
+        ),
+        "`F_T` given twice",
     );
 }
 

@@ -7,6 +7,7 @@
 
 pub mod closed_loop;
 pub mod linear;
+pub mod named;
 pub mod output;
 pub mod params;
 pub mod plots;

@@ -1,10 +1,11 @@
 //! The `dfacs rhs` interface: one JSON request in, one JSON response out.
 //!
-//! Request: `{"t": s, "x": [43], "u": [20], "w": [20], "params": {...},
+//! Request: `{"t": s, "x": [NX], "u": [NU], "w": [NW], "params": {...},
 //! "jacobians": false, "model": "generated"}`; `t` and `x` are required, `u`
 //! and `w` default to zeros, `params` to the Taiji default (partial at every
-//! level). Response: `{"xdot": [43]}`, plus `jac_x`, `jac_u`, `jac_w` as rows
-//! when `jacobians` is true.
+//! level). `u` and `w` may also name their blocks, `{"F_DM1": [1e-14, 0,
+//! 0]}`, the others zero. Response: `{"xdot": [NX]}`, plus `jac_x`, `jac_u`,
+//! `jac_w` as rows when `jacobians` is true.
 
 use std::fmt;
 
@@ -16,6 +17,7 @@ use dfacs_core::{Classified, Kind as ErrorKind};
 use nalgebra::SMatrix;
 use serde::{Deserialize, Serialize};
 
+use crate::named::{DisturbanceBlocks, FlatOrNamed, InputBlocks};
 use crate::params::ParamsOverride;
 
 /// Why a request was refused; `Display` is the one-line message for the user.
@@ -79,9 +81,9 @@ struct Request {
     t: f64,
     x: Vec<f64>,
     #[serde(default)]
-    u: Option<Vec<f64>>,
+    u: Option<FlatOrNamed<InputBlocks>>,
     #[serde(default)]
-    w: Option<Vec<f64>>,
+    w: Option<FlatOrNamed<DisturbanceBlocks>>,
     #[serde(default)]
     params: Option<ParamsOverride>,
     #[serde(default)]
@@ -127,8 +129,8 @@ pub fn evaluate(request: &str) -> Result<String, RequestError> {
         return Err(RequestError::NonFinite { field: "t".into() });
     }
     let x: [f64; NX] = fixed("x", &req.x)?;
-    let u: [f64; NU] = req.u.as_deref().map_or(Ok([0.0; NU]), |u| fixed("u", u))?;
-    let w: [f64; NW] = req.w.as_deref().map_or(Ok([0.0; NW]), |w| fixed("w", w))?;
+    let u: [f64; NU] = input("u", req.u.as_ref())?;
+    let w: [f64; NW] = input("w", req.w.as_ref())?;
     let quaternions = blocks::X.iter().filter(|b| b.kind == Kind::Quaternion);
     for block in quaternions {
         if blocks::entries(&x, block).iter().all(|&q| q == 0.0) {
@@ -165,6 +167,18 @@ pub fn evaluate(request: &str) -> Result<String, RequestError> {
         path: String::new(),
         message: e.to_string(),
     })
+}
+
+/// An input vector, zero where the request gives nothing.
+fn input<S, const N: usize>(
+    field: &'static str,
+    given: Option<&FlatOrNamed<S>>,
+) -> Result<[f64; N], RequestError> {
+    match given {
+        None => Ok([0.0; N]),
+        Some(FlatOrNamed::Flat(values)) => fixed(field, values),
+        Some(FlatOrNamed::Named(named)) => fixed(field, &named.flat::<N>()),
+    }
 }
 
 /// A checked fixed-size copy of a finite input vector.
