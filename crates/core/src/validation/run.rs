@@ -2,11 +2,14 @@
 
 use std::time::Instant;
 
+use nalgebra::Vector4;
+
 use dfacs_physics::absolute::{AbsolutePath, to_absolute, to_relative};
 use dfacs_physics::blocks::{self, Block, Kind, entries};
 use dfacs_physics::integrate::{
     Adaptive, IntegrationError, Method, Stats, integrate_adaptive, integrate_rk4,
 };
+use dfacs_physics::rotation::{conjugate, mul};
 use dfacs_physics::scalar::Real;
 use dfacs_physics::state::{NX, State};
 
@@ -89,16 +92,12 @@ pub fn relative_atol(rtol: f64) -> Result<[f64; NX], IntegrationError> {
 /// The difference of the two paths in one state block at one time.
 fn block_difference(block: &Block, a: &[f64], b: &[f64]) -> f64 {
     if block.kind == Kind::Quaternion {
-        // The rotation angle between the two attitudes: 2 |vec(a* (x) b)|.
-        let (a0, av) = (a[0], [a[1], a[2], a[3]]);
-        let (b0, bv) = (b[0], [b[1], b[2], b[3]]);
-        let cross = [
-            av[1] * bv[2] - av[2] * bv[1],
-            av[2] * bv[0] - av[0] * bv[2],
-            av[0] * bv[1] - av[1] * bv[0],
-        ];
-        let v: [f64; 3] = core::array::from_fn(|i| a0 * bv[i] - b0 * av[i] - cross[i]);
-        2.0 * v.iter().map(|c| c * c).sum::<f64>().sqrt()
+        // The rotation angle between the two attitudes, 2 |vec(a* (x) b)|,
+        // as 2 |vec(a* (x) (b - a))| (vec(a* (x) a) = 0 for any a): the
+        // nearly equal products of a* (x) b would cancel at eps of |a| |b|.
+        let a = Vector4::from_column_slice(a);
+        let d = mul(&conjugate(&a), &(Vector4::from_column_slice(b) - a));
+        2.0 * (d[1] * d[1] + d[2] * d[2] + d[3] * d[3]).sqrt()
     } else {
         a.iter()
             .zip(b)
