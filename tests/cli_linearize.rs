@@ -11,7 +11,9 @@ use common::assert_refusal;
 
 use dfacs_analysis::linear::NR;
 use dfacs_analysis::linear::discrete::zoh;
+use dfacs_analysis::linear::reduction::reduced_blocks;
 use dfacs_analysis::linear::{OperatingPoint, linearize};
+use dfacs_core::layout::index;
 use dfacs_core::params::Params;
 use nalgebra::DMatrix;
 use serde_json::Value;
@@ -123,7 +125,7 @@ for k, v in want.items():
     shape = w.shape if w.ndim == 2 else (w.size, 1)
     assert mk.shape == shape, (k, mk.shape, shape)
     assert np.array_equal(mk, w.reshape(shape)), k
-assert np.array_equal(z["C"], np.eye(40)) and not z["D"].any()
+assert np.array_equal(z["C"], np.eye(len(j["states"]))) and not z["D"].any()
 names = lambda key: ["".join(map(chr, row)).rstrip() for row in m[key]]
 for key, entries in [("state", j["states"]), ("input", j["inputs"]),
                      ("disturbance", j["disturbances"]), ("full_state", j["full"]["states"])]:
@@ -199,7 +201,11 @@ fn takes_the_parameters_of_a_scenario() {
     assert_eq!(json["params"]["assemblies"][1]["k_p"], 0.02);
     // Thrust accelerates the spacecraft by F / m_S (SRF to FRF: S1 = -C1).
     let b = matrix(&json["B"]);
-    assert_eq!(b[(3, 0)], -1.0 / 500.0);
+    let v_s = reduced_blocks()
+        .into_iter()
+        .find(|r| r.name == "v_s")
+        .expect("v_s is a reduced block");
+    assert_eq!(b[(v_s.range.start, index::u::F_T)], -1.0 / 500.0);
 }
 
 /// Asserts a refusal: the exit status, no output, one stderr line containing `needle`.

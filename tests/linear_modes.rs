@@ -6,7 +6,8 @@
 //! of the optical assemblies.
 
 use dfacs_analysis::linear::modes::{self, Mode};
-use dfacs_analysis::linear::{Linearization, OperatingPoint, linearize};
+use dfacs_analysis::linear::reduction::reduced_blocks;
+use dfacs_analysis::linear::{Linearization, NR, OperatingPoint, linearize};
 use dfacs_core::params::Params;
 use dfacs_core::state::State;
 use nalgebra::{Complex, DMatrix, Matrix3, Matrix6, Quaternion, UnitQuaternion, Vector3};
@@ -159,7 +160,9 @@ fn orbital_modes_at_the_virtual_centre_are_multiples_of_n() {
     ];
     for t0 in [0.0, 1.0e6, -3.0e6] {
         let mut point = OperatingPoint::nominal(&p, t0);
-        point.x[0..3].copy_from_slice(&[0.0; 3]);
+        let mut x = State::from_flat(&point.x);
+        x.r_s = [0.0; 3];
+        point.x = x.to_flat();
         let (_, modes) = analyse(&p, &point);
         let got = over_n(&eigenvalues_of(&modes, &["S translation"]), n);
         // The double zero is a Jordan block, which rounding of relative
@@ -179,9 +182,21 @@ fn orbital_modes_at_the_nominal_point_follow_the_tidal_tensor_there() {
     for t0 in [0.0, 2.5e6] {
         let point = OperatingPoint::nominal(&p, t0);
         let (lin, modes) = analyse(&p, &point);
-        let r_s = Vector3::new(point.x[0], point.x[1], point.x[2]);
+        let r_s = Vector3::from(State::from_flat(&point.x).r_s);
         let hand = orbit_matrix(&p, t0, &r_s);
-        let block = lin.reduced.a.view((0, 0), (6, 6));
+        // The (r_s, v_s) rows and columns of the reduced A, wherever the
+        // layout puts them.
+        let at: Vec<usize> = ["r_s", "v_s"]
+            .iter()
+            .flat_map(|name| {
+                reduced_blocks()
+                    .into_iter()
+                    .find(|r| r.name == *name)
+                    .expect("a reduced block")
+                    .range
+            })
+            .collect();
+        let block = lin.reduced.a.select_rows(&at).select_columns(&at);
         for i in 0..6 {
             for j in 0..6 {
                 let scale = if i < 3 { 1.0 } else { n * n };
@@ -454,7 +469,7 @@ fn flexure_modes_of_the_optical_assemblies() {
 fn eigenpairs_satisfy_the_eigen_equation() {
     let p = Params::taiji();
     let (lin, modes) = analyse(&p, &OperatingPoint::nominal(&p, 0.0));
-    assert_eq!(modes.len(), 40);
+    assert_eq!(modes.len(), NR);
     let mut balanced = lin.reduced.a.clone();
     let d = nalgebra::linalg::balancing::balance_parlett_reinsch(&mut balanced);
     let a = balanced.map(|v| Complex::new(v, 0.0));

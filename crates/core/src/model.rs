@@ -4,6 +4,7 @@
 //! [`Plant`](crate::plant::Plant), which flattens the parameters once.
 
 use dfacs_generated as generated;
+use dfacs_physics::coverage::{self, Unimplemented};
 use dfacs_physics::jacobian;
 pub use dfacs_physics::jacobian::Jacobians;
 use dfacs_physics::params::Params;
@@ -24,6 +25,15 @@ pub enum Model {
 }
 
 impl Model {
+    /// Ok if this implementation holds every block of the generated layout
+    /// (the reference refuses blocks added in derive/ alone).
+    pub fn check(self) -> Result<(), Unimplemented> {
+        match self {
+            Model::Generated => Ok(()),
+            Model::Reference => coverage::check("the reference"),
+        }
+    }
+
     /// xdot = f(t, x, u, w, p).
     pub fn rhs(
         self,

@@ -52,21 +52,25 @@ impl SampledNoise for HeldWhiteNoise {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use dfacs_physics::layout::index;
 
     /// Sample variance against sigma^2 = ASD^2 / (2T): with n = 20000 draws
     /// its relative standard error is sqrt(2/n) = 1%, so 5% is five sigma.
     #[test]
     fn held_noise_has_the_asked_variance() {
         let (period, asd) = (0.1, 3.0);
+        // Noise on one entry (M_T.2) only.
+        let noisy = index::u::M_T + 1;
         let mut asd_u = [0.0; NU];
-        asd_u[4] = asd;
+        asd_u[noisy] = asd;
         let mut noise = HeldWhiteNoise::new(7, period, &asd_u, &[0.0; NW]);
         let n = 20000;
         let mut sum_sq = 0.0;
         for _ in 0..n {
             let (u, w) = noise.draw();
-            assert!(w.iter().all(|v| *v == 0.0) && u[3] == 0.0);
-            sum_sq += u[4] * u[4];
+            assert!(w.iter().all(|v| *v == 0.0));
+            assert!((0..NU).all(|i| i == noisy || u[i] == 0.0));
+            sum_sq += u[noisy] * u[noisy];
         }
         let variance = sum_sq / f64::from(n);
         let expected = asd * asd / (2.0 * period);

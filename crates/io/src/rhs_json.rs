@@ -37,6 +37,8 @@ pub enum RequestError {
     ZeroQuaternion { field: String },
     /// Parameters that are not physical.
     Params(String),
+    /// The chosen model does not implement the whole layout.
+    Unsupported(String),
     /// The model produced a NaN or infinity.
     NonFiniteResult { output: String },
 }
@@ -60,6 +62,7 @@ impl fmt::Display for RequestError {
                 write!(f, "{field}: quaternion has zero length")
             }
             RequestError::Params(message) => write!(f, "params: {message}"),
+            RequestError::Unsupported(message) => write!(f, "model: {message}"),
             RequestError::NonFiniteResult { output } => {
                 write!(f, "the model returned a non-finite value in {output}")
             }
@@ -149,6 +152,9 @@ pub fn evaluate(request: &str) -> Result<String, RequestError> {
         ModelName::Generated => Model::Generated,
         ModelName::Reference => Model::Reference,
     };
+    model
+        .check()
+        .map_err(|e| RequestError::Unsupported(e.to_string()))?;
     let xdot = model.rhs(t, &x, &u, &w, &params);
     finite("xdot", &xdot)?;
     let mut response = Response {

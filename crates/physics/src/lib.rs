@@ -11,6 +11,8 @@
 //! - [`forces`], [`reference`], [`jacobian`]: the force model of section 5
 //!   and the independent reference of section 6 with exact Jacobians;
 //! - [`absolute`]: the inertial arbiter of section 7;
+//! - [`coverage`]: which layout blocks the reference and the arbiter
+//!   implement, so that a term added in derive/ alone is refused by name;
 //! - [`inputs`]: control laws, disturbance models, solar radiation pressure;
 //! - [`integrate`]: RK4, Dormand-Prince 5(4) and DOP853 over any scalar.
 //!
@@ -20,6 +22,7 @@
 
 pub mod absolute;
 pub mod blocks;
+pub mod coverage;
 pub mod double_double;
 pub mod error;
 pub mod forces;

@@ -3,9 +3,8 @@
 //! relative path's rounding floor.
 
 use dfacs_physics::double_double::DoubleDouble;
-use dfacs_physics::integrate::IntegrationError;
 
-use super::run::run_case;
+use super::run::{CaseError, run_case};
 use super::scenario::{CASES, Case, Integrator};
 
 /// The swept steps [s], halving down to where the floor shows.
@@ -61,9 +60,7 @@ fn fitted_order(x: &[f64], y: &[f64]) -> (f64, usize) {
 
 /// Runs the sweep; `progress` sees each step's label (`RK4 1000 s`), the
 /// path and the fraction done of it. An error names the step as case 1.
-pub fn sweep(
-    mut progress: impl FnMut(&str, &str, f64),
-) -> Result<Convergence, (u8, IntegrationError)> {
+pub fn sweep(mut progress: impl FnMut(&str, &str, f64)) -> Result<Convergence, (u8, CaseError)> {
     let mut points = Vec::new();
     let mut largest: f64 = 0.0;
     for step in STEPS {

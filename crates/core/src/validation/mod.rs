@@ -10,5 +10,5 @@ mod run;
 pub mod scenario;
 
 pub use run::{
-    ARBITER_RTOL, CaseResult, NB, PathCost, RTOL, arbiter_state, relative_atol, run_case,
+    ARBITER_RTOL, CaseError, CaseResult, NB, PathCost, RTOL, arbiter_state, relative_atol, run_case,
 };

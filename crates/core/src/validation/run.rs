@@ -1,11 +1,14 @@
 //! Propagating one case on both paths and measuring their difference.
 
+use core::fmt;
 use std::time::Instant;
 
 use nalgebra::Vector4;
 
 use dfacs_physics::absolute::{AbsolutePath, to_absolute, to_relative};
 use dfacs_physics::blocks::{self, Block, Kind, entries};
+use dfacs_physics::coverage::{self, Unimplemented};
+use dfacs_physics::error::{Classified, Kind as ErrorKind};
 use dfacs_physics::integrate::{
     Adaptive, IntegrationError, Method, Stats, integrate_adaptive, integrate_rk4,
 };
@@ -158,6 +161,48 @@ impl CaseResult {
     }
 }
 
+/// Why a validation case did not run to its end.
+#[derive(Clone, Debug, PartialEq)]
+pub enum CaseError {
+    /// The layout has terms the arbiter does not implement.
+    Unimplemented(Unimplemented),
+    /// A path's integration failed.
+    Integration(IntegrationError),
+}
+
+impl fmt::Display for CaseError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            CaseError::Unimplemented(e) => e.fmt(f),
+            CaseError::Integration(e) => e.fmt(f),
+        }
+    }
+}
+
+impl std::error::Error for CaseError {}
+
+impl Classified for CaseError {
+    fn kind(&self) -> ErrorKind {
+        match self {
+            CaseError::Unimplemented(e) => e.kind(),
+            CaseError::Integration(e) => e.kind(),
+        }
+    }
+}
+
+impl From<IntegrationError> for CaseError {
+    fn from(e: IntegrationError) -> Self {
+        CaseError::Integration(e)
+    }
+}
+
+/// The arbiter must hold every term of the generated model it is compared
+/// with.
+fn arbiter_covers_the_layout() -> Result<(), CaseError> {
+    coverage::check("the absolute path (the validation's arbiter)")
+        .map_err(CaseError::Unimplemented)
+}
+
 /// DOP853 at `ARBITER_RTOL` with the absolute blocks' tolerances.
 fn arbiter_settings() -> Result<Adaptive<NX>, IntegrationError> {
     let mut settings = Adaptive::new(ARBITER_RTOL, atol(typical_absolute, 1.0)?);
@@ -169,7 +214,8 @@ fn arbiter_settings() -> Result<Adaptive<NX>, IntegrationError> {
 /// absolute path in precision `T` from the scenario's initial state,
 /// transformed back at the end. A reference for f64 runs of the relative
 /// model far more accurate than they can be.
-pub fn arbiter_state<T: Real>(span: f64) -> Result<[f64; NX], IntegrationError> {
+pub fn arbiter_state<T: Real>(span: f64) -> Result<[f64; NX], CaseError> {
+    arbiter_covers_the_layout()?;
     let params = scenario::params();
     let x0 = scenario::initial_state(&params);
     let mut arbiter = AbsolutePath {
@@ -196,7 +242,8 @@ pub fn arbiter_state<T: Real>(span: f64) -> Result<[f64; NX], IntegrationError> 
 pub fn run_case<T: Real>(
     case: &Case,
     mut progress: impl FnMut(&str, f64),
-) -> Result<CaseResult, IntegrationError> {
+) -> Result<CaseResult, CaseError> {
+    arbiter_covers_the_layout()?;
     let params = scenario::params();
     let x0 = scenario::initial_state(&params);
     let span = case.span;
