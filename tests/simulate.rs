@@ -22,7 +22,7 @@ use dfacs_core::integrate::{Adaptive, Method};
 use dfacs_core::model::Model;
 use dfacs_core::params::Params;
 use dfacs_core::simulate::{ControlInput, Integrator, Simulation, output_times, simulate};
-use dfacs_core::state::{Disturbance, NU, NW, NX, State, nominal};
+use dfacs_core::state::{Control, Disturbance, NU, NW, NX, State, nominal};
 use nalgebra::{Matrix3, Quaternion, Vector3};
 use serde_json::Value;
 
@@ -171,9 +171,9 @@ impl ControlLaw for Recorder {
         let mut calls = self.0.borrow_mut();
         calls.push((t, *x));
         // A thrust that changes at every sample, so that holding matters.
-        let mut u = [0.0; NU];
-        u[0] = 1e-5 * calls.len() as f64;
-        u
+        let mut u = Control::from_flat(&[0.0; NU]);
+        u.f_t[0] = 1e-5 * calls.len() as f64;
+        u.to_flat()
     }
 }
 

@@ -5,7 +5,7 @@
 use dfacs_core::double_double::DoubleDouble;
 use dfacs_core::validation::convergence::sweep;
 use dfacs_core::validation::run_case;
-use dfacs_core::validation::scenario::{CASES, Integrator};
+use dfacs_core::validation::scenario::{CASES, CaseMethod};
 
 #[test]
 fn every_case_beats_the_paper_and_adaptive_cases_reach_the_f64_floor() {
@@ -21,7 +21,7 @@ fn every_case_beats_the_paper_and_adaptive_cases_reach_the_f64_floor() {
             "case {}",
             case.number
         );
-        if case.integrator == Integrator::DormandPrince {
+        if case.integrator == CaseMethod::DormandPrince {
             assert!(
                 dr <= 1e-11 * r.largest_tm_offset,
                 "case {}: {dr:e} m",

@@ -7,7 +7,7 @@ use std::path::Path;
 use dfacs_core::blocks::{self, Kind};
 use dfacs_core::validation::CaseResult;
 use dfacs_core::validation::convergence::Convergence;
-use dfacs_core::validation::scenario::Integrator;
+use dfacs_core::validation::scenario::CaseMethod;
 use serde::Serialize;
 
 use crate::output::write_atomic;
@@ -33,10 +33,10 @@ pub struct CaseFigures {
     pub absolute_rhs_evaluations: u64,
 }
 
-fn integrator_name(i: &Integrator) -> String {
+fn integrator_name(i: &CaseMethod) -> String {
     match i {
-        Integrator::Rk4 { step } => format!("RK4 {step} s"),
-        Integrator::DormandPrince => "Dormand-Prince".into(),
+        CaseMethod::Rk4 { step } => format!("RK4 {step} s"),
+        CaseMethod::DormandPrince => "Dormand-Prince".into(),
     }
 }
 

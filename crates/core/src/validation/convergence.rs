@@ -5,7 +5,7 @@
 use dfacs_physics::double_double::DoubleDouble;
 
 use super::run::{CaseError, run_case};
-use super::scenario::{CASES, Case, Integrator};
+use super::scenario::{CASES, Case, CaseMethod};
 
 /// The swept steps [s], halving down to where the floor shows.
 pub const STEPS: [f64; 7] = [80000.0, 40000.0, 20000.0, 10000.0, 5000.0, 2500.0, 1250.0];
@@ -65,7 +65,7 @@ pub fn sweep(mut progress: impl FnMut(&str, &str, f64)) -> Result<Convergence, (
     let mut largest: f64 = 0.0;
     for step in STEPS {
         let case = Case {
-            integrator: Integrator::Rk4 { step },
+            integrator: CaseMethod::Rk4 { step },
             ..CASES[0]
         };
         let label = format!("RK4 {step} s");

@@ -16,7 +16,7 @@ use dfacs_physics::rotation::{conjugate, mul};
 use dfacs_physics::scalar::Real;
 use dfacs_physics::state::{NX, State};
 
-use super::scenario::{self, Case, Integrator, OUTPUT_INTERVAL};
+use super::scenario::{self, Case, CaseMethod, OUTPUT_INTERVAL};
 use crate::plant::Plant;
 
 /// Relative tolerance of the Dormand-Prince cases (docs/model.md section 9).
@@ -269,10 +269,10 @@ pub fn run_case<T: Real>(
     };
     let mut relative_path = Plant::new(&params, scenario::inputs());
     let relative_stats = match case.integrator {
-        Integrator::Rk4 { step } => {
+        CaseMethod::Rk4 { step } => {
             integrate_rk4(&mut relative_path, 0.0, x0, span, step, &mut record)?.1
         }
-        Integrator::DormandPrince => {
+        CaseMethod::DormandPrince => {
             let settings = Adaptive::new(RTOL, relative_atol(RTOL)?);
             integrate_adaptive(
                 &mut relative_path,
@@ -315,7 +315,7 @@ pub fn run_case<T: Real>(
         progress("absolute", t.to_f64() / span);
     };
     let absolute_stats = match case.integrator {
-        Integrator::Rk4 { step } => {
+        CaseMethod::Rk4 { step } => {
             integrate_rk4(
                 &mut arbiter,
                 T::zero(),
@@ -326,7 +326,7 @@ pub fn run_case<T: Real>(
             )?
             .1
         }
-        Integrator::DormandPrince => {
+        CaseMethod::DormandPrince => {
             let settings = arbiter_settings()?;
             let grid_t: Vec<T> = grid.iter().map(|&g| T::from_f64(g)).collect();
             integrate_adaptive(

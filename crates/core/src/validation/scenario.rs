@@ -10,7 +10,7 @@ use nalgebra::Vector3;
 
 /// How a case integrates.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Integrator {
+pub enum CaseMethod {
     /// Classic RK4 with this step [s], on both paths.
     Rk4 { step: f64 },
     /// Dormand-Prince 5(4) on the relative path, with output every
@@ -22,7 +22,7 @@ pub enum Integrator {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Case {
     pub number: u8,
-    pub integrator: Integrator,
+    pub integrator: CaseMethod,
     /// Span [s].
     pub span: f64,
     /// The paper's largest TM position [m] and velocity [m/s] differences.
@@ -41,35 +41,35 @@ pub const OUTPUT_INTERVAL: f64 = 1000.0;
 pub const CASES: [Case; 5] = [
     Case {
         number: 1,
-        integrator: Integrator::Rk4 { step: 1000.0 },
+        integrator: CaseMethod::Rk4 { step: 1000.0 },
         span: YEAR,
         paper_position: 8.477e-3,
         paper_velocity: 1.670e-9,
     },
     Case {
         number: 2,
-        integrator: Integrator::Rk4 { step: 5000.0 },
+        integrator: CaseMethod::Rk4 { step: 5000.0 },
         span: YEAR,
         paper_position: 5.089e-3,
         paper_velocity: 1.000e-9,
     },
     Case {
         number: 3,
-        integrator: Integrator::Rk4 { step: 10000.0 },
+        integrator: CaseMethod::Rk4 { step: 10000.0 },
         span: YEAR,
         paper_position: 1.881e-2,
         paper_velocity: 3.529e-9,
     },
     Case {
         number: 4,
-        integrator: Integrator::DormandPrince,
+        integrator: CaseMethod::DormandPrince,
         span: YEAR,
         paper_position: 1.044e-2,
         paper_velocity: 1.758e-9,
     },
     Case {
         number: 5,
-        integrator: Integrator::DormandPrince,
+        integrator: CaseMethod::DormandPrince,
         span: DAY,
         paper_position: 6.258e-5,
         paper_velocity: 2.1377e-11,

@@ -4,7 +4,7 @@
 
 use nalgebra::Vector3;
 
-use super::transform::{Joint, to_relative};
+use super::transform::{JointFrame, to_relative};
 use crate::forces;
 use crate::gravity::gravity;
 use crate::inputs::Inputs;
@@ -91,7 +91,7 @@ pub fn derivative<T: Real>(
     let j_m_inv = inverse(&j_m);
     for (i, l) in loads.assemblies.iter().enumerate() {
         let tm = &a_state.tm[i];
-        let joint = Joint::of(&a_state.oa[i], &p.assemblies[i]);
+        let joint = JointFrame::of(&a_state.oa[i], &p.assemblies[i]);
         let t_mo = matrix(&quaternion(rel_state.tm[i].q_m));
         let w_mi = vector(tm.w_m);
 
@@ -143,7 +143,7 @@ pub fn momenta<T: Real>(abs: &[T; NX], p: &Params<f64>) -> Momenta<T> {
         let t_mi = matrix(&quaternion(tm.q_m));
         linear += v_m * m_m;
         angular += r_m.cross(&v_m) * m_m + t_mi * (lift_matrix::<T>(&p.j_m) * vector(tm.w_m));
-        let joint = Joint::of(&a.oa[i], &p.assemblies[i]);
+        let joint = JointFrame::of(&a.oa[i], &p.assemblies[i]);
         let j_oa = lift_matrix::<T>(&p.assemblies[i].j_oa);
         angular += t_si * joint.t_os * (j_oa * joint.w_oi(&w_si));
     }
@@ -161,7 +161,7 @@ pub fn neglected_oa_torque<T: Real>(abs: &[T; NX], dx: &[T; NX], p: &Params<f64>
     let t_si = matrix(&quaternion(a.q_s));
     let mut total = Vector3::zeros();
     for (i, joint_state) in a.oa.iter().enumerate() {
-        let joint = Joint::of(joint_state, &p.assemblies[i]);
+        let joint = JointFrame::of(joint_state, &p.assemblies[i]);
         let j_oa = lift_matrix::<T>(&p.assemblies[i].j_oa);
         let w_oi = joint.w_oi(&w_si);
         let mut dw_oi = joint.carried_acceleration(&w_si, &dw_si);

@@ -9,19 +9,19 @@ use crate::linalg::lift;
 use crate::params::{Assembly, Params};
 use crate::rotation::{conjugate, matrix, mul, normalize, q3, r3};
 use crate::scalar::Real;
-use crate::state::{ASSEMBLIES, Joint as JointState, NX, State, quaternion, vector};
+use crate::state::{ASSEMBLIES, Joint, NX, State, quaternion, vector};
 
 /// Assembly i's joint: `T_O^S`, its quaternion, and the rate dzeta.
-pub(super) struct Joint<T: Real> {
+pub(super) struct JointFrame<T: Real> {
     pub t_os: Matrix3<T>,
     pub q_os: Vector4<T>,
     pub dzeta: T,
 }
 
-impl<T: Real> Joint<T> {
-    pub fn of(joint: &JointState<T>, a: &Assembly<f64>) -> Self {
+impl<T: Real> JointFrame<T> {
+    pub fn of(joint: &Joint<T>, a: &Assembly<f64>) -> Self {
         let gamma = T::from_f64(a.gamma0) + joint.zeta;
-        Joint {
+        JointFrame {
             t_os: r3(gamma),
             q_os: q3(gamma),
             dzeta: joint.dzeta,
@@ -68,7 +68,7 @@ pub fn to_absolute<T: Real>(t: T, x: &[T; NX], p: &Params<f64>) -> [T; NX] {
     for i in 0..ASSEMBLIES {
         let a = &p.assemblies[i];
         let tm = &rel.tm[i];
-        let joint = Joint::of(&rel.oa[i], a);
+        let joint = JointFrame::of(&rel.oa[i], a);
         let (r_m, v_m, q_m, w_m) = (
             vector(tm.r_m),
             vector(tm.v_m),
@@ -119,7 +119,7 @@ pub fn to_relative<T: Real>(t: T, abs: &[T; NX], p: &Params<f64>) -> [T; NX] {
     for i in 0..ASSEMBLIES {
         let a = &p.assemblies[i];
         let tm = &a_state.tm[i];
-        let joint = Joint::of(&a_state.oa[i], a);
+        let joint = JointFrame::of(&a_state.oa[i], a);
         let (r_mi, v_mi, q_mi, w_mi) = (
             vector(tm.r_m),
             vector(tm.v_m),
