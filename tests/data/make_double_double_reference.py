@@ -6,7 +6,7 @@ Requires Python >= 3.9 and mpmath 1.3.0 (``python3 -m pip install mpmath==1.3.0`
     python3 tests/data/make_double_double_reference.py
         writes tests/data/double-double-reference.json (deterministic: seeded)
     python3 tests/data/make_double_double_reference.py --rust-constants
-        prints the constants of src/double_double/trig.rs
+        prints the constants of crates/physics/src/double_double/trig.rs
 
 Every input is given exactly: a double-double as the pair [hi, lo] of
 ``float.hex()`` strings (normalised: hi = RN(hi + lo)), an f64 as one such
