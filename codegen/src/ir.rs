@@ -149,12 +149,12 @@ struct RawInstr {
     value: Option<String>,
 }
 
-/// Parses and validates one IR file's bytes; errors are not yet prefixed
-/// with the file name.
-pub fn parse(bytes: &[u8]) -> Result<Function, Error> {
+/// Checks that `bytes` is a file of `format` at [`FORMAT_VERSION`], before
+/// the strict read of its body.
+pub(crate) fn check_format(bytes: &[u8], format: &str) -> Result<(), Error> {
     let header: Header = serde_json::from_slice(bytes).map_err(json_error)?;
-    if header.format != FORMAT {
-        bail!("format is {:?}, expected {FORMAT:?}", header.format);
+    if header.format != format {
+        bail!("format is {:?}, expected {format:?}", header.format);
     }
     if header.format_version != FORMAT_VERSION {
         bail!(
@@ -162,6 +162,13 @@ pub fn parse(bytes: &[u8]) -> Result<Function, Error> {
             header.format_version
         );
     }
+    Ok(())
+}
+
+/// Parses and validates one IR file's bytes; errors are not yet prefixed
+/// with the file name.
+pub fn parse(bytes: &[u8]) -> Result<Function, Error> {
+    check_format(bytes, FORMAT)?;
     let raw: RawFunction = serde_json::from_slice(bytes).map_err(json_error)?;
     debug_assert!(raw.format == FORMAT && raw.format_version == FORMAT_VERSION);
     check_header(&raw)?;

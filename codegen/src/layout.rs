@@ -9,7 +9,7 @@ use serde::Deserialize;
 
 use crate::error::{Error, bail};
 use crate::ident;
-use crate::ir::{FORMAT_VERSION, check_provenance, constant, json_error};
+use crate::ir::{FORMAT_VERSION, check_format, check_provenance, constant, json_error};
 
 pub const FORMAT: &str = "dfacs-layout";
 
@@ -194,12 +194,6 @@ pub struct Layout {
 }
 
 #[derive(Deserialize)]
-struct Header {
-    format: String,
-    format_version: u64,
-}
-
-#[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawLayout {
     format: String,
@@ -213,16 +207,7 @@ struct RawLayout {
 
 /// Parses and validates a layout file's bytes.
 pub fn parse(bytes: &[u8]) -> Result<Layout, Error> {
-    let header: Header = serde_json::from_slice(bytes).map_err(json_error)?;
-    if header.format != FORMAT {
-        bail!("format is {:?}, expected {FORMAT:?}", header.format);
-    }
-    if header.format_version != FORMAT_VERSION {
-        bail!(
-            "format_version is {}, this dfacs-codegen reads only {FORMAT_VERSION}",
-            header.format_version
-        );
-    }
+    check_format(bytes, FORMAT)?;
     let raw: RawLayout = serde_json::from_slice(bytes).map_err(json_error)?;
     debug_assert!(raw.format == FORMAT && raw.format_version == FORMAT_VERSION);
     check_provenance(&raw.derive_sha256, &raw.casadi_version)?;
