@@ -14,6 +14,7 @@ use dfacs_core::simulate::{
     ControlInput, Outcome, Sample, SampledNoise, Simulation, gap_exits, simulate_until,
 };
 use dfacs_core::state::State;
+use dfacs_core::{Classified, Kind};
 use dfacs_io::closed_loop::{write_controller, write_log, write_spectra};
 use dfacs_io::output::{self, FileNote, RunFolder, RunRecord, Status, Work};
 use dfacs_io::plots;
@@ -48,6 +49,9 @@ pub struct ScenarioArgs {
 pub fn print_default(_args: &ScenarioArgs) -> Result<(), Failure> {
     crate::print(TAIJI_DEFAULT_TOML)
 }
+
+/// The ORF axes, by index.
+const AXES: [&str; 3] = ["x", "y", "z"];
 
 /// Set by the first SIGINT (Ctrl-C): the run stops after its current step.
 static INTERRUPTED: AtomicBool = AtomicBool::new(false);
@@ -158,7 +162,7 @@ pub fn run(args: &SimulateArgs) -> Result<(), Failure> {
              (offset {:.3e} m, gap {:.1e} m): the model has no contact, so its later \
              states are not physical",
             exit.tm + 1,
-            ["x", "y", "z"][exit.axis],
+            AXES[exit.axis],
             exit.t,
             exit.offset,
             resolved.housing.gap[exit.axis],
@@ -169,7 +173,7 @@ pub fn run(args: &SimulateArgs) -> Result<(), Failure> {
     }
     let status = match &outcome.error {
         None => Status::Complete,
-        Some(e) if e.is_interrupt() => Status::Interrupted(e.to_string()),
+        Some(e) if e.kind() == Kind::Interrupted => Status::Interrupted(e.to_string()),
         Some(e) => Status::Failed(e.to_string()),
     };
     write_folder(
@@ -194,7 +198,7 @@ pub fn run(args: &SimulateArgs) -> Result<(), Failure> {
         Status::Interrupted(why) => {
             let _ = folder.mark_incomplete(&format!("the run was {why}\n"));
             return Err(Failure::new(
-                dfacs_core::Kind::Interrupted,
+                Kind::Interrupted,
                 format!(
                     "the run was {why}; the history up to there is in {}",
                     dir.display()
@@ -256,7 +260,7 @@ fn write_closed_loop(
             e.offset[1],
             e.offset[2],
             e.share_of_gap,
-            ["x", "y", "z"][e.axis]
+            AXES[e.axis]
         )?;
     }
     let rate = 1.0 / design.spec.sample_period;

@@ -123,16 +123,6 @@ pub enum RunError {
     },
 }
 
-impl RunError {
-    /// Whether the run was interrupted rather than failed.
-    pub fn is_interrupt(&self) -> bool {
-        matches!(
-            self,
-            RunError::Integration(IntegrationError::Interrupted { .. })
-        )
-    }
-}
-
 impl fmt::Display for RunError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
