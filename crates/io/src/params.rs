@@ -262,8 +262,7 @@ impl Serialize for InstanceTable<'_> {
             .collect();
         let mut map = s.serialize_map(Some(members.len()))?;
         for b in members {
-            let key = b.member.map_or(b.name, |m| m.key);
-            map.serialize_entry(key, &Value(b, blocks::entries(self.flat, b)))?;
+            map.serialize_entry(blocks::key(b), &Value(b, blocks::entries(self.flat, b)))?;
         }
         map.end()
     }

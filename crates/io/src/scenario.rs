@@ -274,7 +274,7 @@ pub fn default_atol(block: &Block) -> Option<f64> {
     if block.kind == Kind::Quaternion {
         return Some(1e-12);
     }
-    Some(match block.member.map_or(block.name, |m| m.key) {
+    Some(match blocks::key(block) {
         "r_s" => 1e-3,
         "v_s" => 1e-9,
         "r_M" | "zeta" => 1e-12,

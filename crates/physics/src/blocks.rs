@@ -54,6 +54,12 @@ impl core::fmt::Display for UnknownBlock {
 
 impl std::error::Error for UnknownBlock {}
 
+/// A block's name for settings shared by its group's instances: its member
+/// key in a group (`r_M` for both test masses), its own name otherwise.
+pub fn key(block: &Block) -> &'static str {
+    block.member.map_or(block.name, |m| m.key)
+}
+
 /// A block's path in the `dfacs rhs` JSON and the scenario `[params]`: its
 /// name (`J_S`), or for a member of a group `group[index].key` with the
 /// 0-based index of the list (`assemblies[1].J_OA`).

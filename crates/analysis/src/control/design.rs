@@ -24,7 +24,7 @@
 
 use core::fmt;
 
-use dfacs_core::blocks::{self, Block, Member};
+use dfacs_core::blocks::{self, Block};
 use dfacs_core::layout::names;
 use dfacs_core::params::Params;
 use dfacs_core::state::{NU, NX};
@@ -142,10 +142,7 @@ pub struct Structure {
 
 /// A block's member key and instance, or its name and no instance.
 fn role(block: &Block) -> (&'static str, Option<usize>) {
-    match block.member {
-        Some(Member { key, instance, .. }) => (key, Some(instance)),
-        None => (block.name, None),
-    }
+    (blocks::key(block), block.member.map(|m| m.instance))
 }
 
 impl Structure {

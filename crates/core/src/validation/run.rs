@@ -6,7 +6,7 @@ use std::time::Instant;
 use nalgebra::Vector4;
 
 use dfacs_physics::absolute::{AbsolutePath, to_absolute, to_relative};
-use dfacs_physics::blocks::{self, Block, Kind, entries};
+use dfacs_physics::blocks::{self, Block, Kind, entries, key};
 use dfacs_physics::coverage::{self, Unimplemented};
 use dfacs_physics::error::{Classified, Kind as ErrorKind};
 use dfacs_physics::integrate::{
@@ -27,12 +27,6 @@ pub const ARBITER_RTOL: f64 = 1e-24;
 
 /// Number of blocks of the state, one difference each.
 pub const NB: usize = blocks::X.len();
-
-/// A block's name for the per-block settings below: its member key in a
-/// group (`r_M` for both test masses), its own name otherwise.
-fn key(block: &Block) -> &'static str {
-    block.member.map_or(block.name, |m| m.key)
-}
 
 /// Typical magnitude of each relative state block in the paper scenario
 /// (offsets and what a year of free drift makes of them); the Dormand-Prince
