@@ -46,7 +46,7 @@ impl DisturbanceModel for InfiniteAfter3s {
 fn adaptive(min_step: f64, rtol: f64) -> Integrator {
     let mut atol = [0.0; NX];
     for block in &blocks::X {
-        atol[block.start..block.start + block.len].fill(default_atol(block).expect("a default"));
+        atol[blocks::range(block)].fill(default_atol(block).expect("a default"));
     }
     let mut settings = Adaptive::new(rtol, atol);
     settings.min_step = min_step;

@@ -104,7 +104,7 @@ fn one_integrator_step_of_the_generated_model_does_not_allocate() {
     let mut system = Plant::new(&params, inputs);
     let mut atol = [0.0; NX];
     for block in &blocks::X {
-        atol[block.start..block.start + block.len].fill(default_atol(block).unwrap_or(f64::NAN));
+        atol[blocks::range(block)].fill(default_atol(block).unwrap_or(f64::NAN));
     }
     let mut settings = Adaptive::new(1e-10, atol);
     let h = 0.1;

@@ -49,7 +49,7 @@ pub fn compare<const N: usize>(
     let mut worst = (0.0, String::new());
     for j in 0..N {
         for b in &blocks::X {
-            let rows = b.start..b.start + b.len;
+            let rows = blocks::range(b);
             let scale = rows
                 .clone()
                 .map(|i| exact[(i, j)].abs())

@@ -7,7 +7,7 @@ pub mod finite_difference;
 pub mod random;
 
 use dfacs_core::Real;
-use dfacs_core::blocks::{self, Block};
+use dfacs_core::blocks;
 use dfacs_core::layout::names;
 use dfacs_core::params::{NP, Params};
 use dfacs_core::state::{NU, NW, NX};
@@ -121,10 +121,7 @@ pub fn load_vectors() -> Vec<RhsVector> {
 /// comparison there is absolute against this tiny floor: effectively exact.
 pub const ZERO_BLOCK_FLOOR: f64 = 1e-300;
 
-/// The entries of a block.
-pub fn range(block: &Block) -> core::ops::Range<usize> {
-    block.start..block.start + block.len
-}
+pub use dfacs_physics::blocks::range;
 
 /// Per state block (in [`blocks::X`] order): the largest `|got - want|`
 /// in the block divided by the largest `|want|` in the block, with the index

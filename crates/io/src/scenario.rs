@@ -788,7 +788,7 @@ impl IntegratorSpec {
 /// attitude error of a quaternion block (`dtheta_s`, also spelt `dth_s`).
 fn state_feature(name: &str) -> Option<Feature> {
     match state_entry(name, false)? {
-        Offset::Add(block) => Some(Feature::Offset(block.start..block.start + block.len)),
+        Offset::Add(block) => Some(Feature::Offset(blocks::range(block))),
         Offset::Rotation(block) => Some(Feature::Attitude { at: block.start }),
         Offset::Quaternion(_) => None,
     }
@@ -810,7 +810,7 @@ impl FeedbackSpec {
     fn build(&self, field: &str) -> Result<FeedbackTerm, FieldError> {
         let f = |name: &str| format!("{field}.{name}");
         let input: Range<usize> = blocks::named(&blocks::U, &self.input)
-            .map(|b| b.start..b.start + b.len)
+            .map(blocks::range)
             .map_err(|e| {
                 (
                     f("input"),

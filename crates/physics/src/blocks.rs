@@ -3,26 +3,29 @@
 //! holds an entry, a block by name with the names it could have been, and
 //! a block's path in the parameter files.
 
+use core::ops::Range;
+
 pub use dfacs_layout::blocks::{Block, Kind, Member, P, U, W, X, X_QUATERNIONS, find};
+
+/// The indices of `block`'s entries in its flat vector.
+pub fn range(block: &Block) -> Range<usize> {
+    block.start..block.start + block.len
+}
 
 /// The entries of `block` in the flat vector `flat` (empty if `flat` is
 /// shorter, which the layout's own vectors never are).
 pub fn entries<'a, T>(flat: &'a [T], block: &Block) -> &'a [T] {
-    flat.get(block.start..block.start + block.len)
-        .unwrap_or(&[])
+    flat.get(range(block)).unwrap_or(&[])
 }
 
 /// The entries of `block` in `flat`, to write.
 pub fn entries_mut<'a, T>(flat: &'a mut [T], block: &Block) -> &'a mut [T] {
-    flat.get_mut(block.start..block.start + block.len)
-        .unwrap_or(&mut [])
+    flat.get_mut(range(block)).unwrap_or(&mut [])
 }
 
 /// The block of `blocks` that holds entry `i`.
 pub fn containing(blocks: &'static [Block], i: usize) -> Option<&'static Block> {
-    blocks
-        .iter()
-        .find(|b| (b.start..b.start + b.len).contains(&i))
+    blocks.iter().find(|b| range(b).contains(&i))
 }
 
 /// The block of `blocks` named `name`, or an error naming the names there are.

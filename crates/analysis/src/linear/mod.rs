@@ -19,7 +19,8 @@ pub mod reduction;
 
 use core::fmt;
 
-use dfacs_core::layout::{blocks, names};
+use dfacs_core::blocks;
+use dfacs_core::layout::names;
 use dfacs_core::model::Model;
 use dfacs_core::params::{Params, validate};
 use dfacs_core::state::{NU, NW, NX, nominal};
@@ -46,15 +47,12 @@ impl Signal {
 }
 
 /// Names and units of the entries of a flat layout from its blocks.
-fn signals(names: &[&str], blocks: &[blocks::Block]) -> Vec<Signal> {
+fn signals(names: &[&str], layout: &'static [blocks::Block]) -> Vec<Signal> {
     names
         .iter()
         .enumerate()
         .map(|(i, name)| {
-            let unit = blocks
-                .iter()
-                .find(|b| (b.start..b.start + b.len).contains(&i))
-                .map_or("", |b| b.unit);
+            let unit = blocks::containing(layout, i).map_or("", |b| b.unit);
             Signal::new(*name, unit)
         })
         .collect()

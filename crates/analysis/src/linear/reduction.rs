@@ -73,7 +73,7 @@ pub fn reduced_blocks() -> Vec<ReducedBlock> {
                 name,
                 range: at..at + len,
                 source: b.name,
-                full: b.start..b.start + b.len,
+                full: blocks::range(b),
                 unit,
             };
             at += len;

@@ -75,7 +75,7 @@ fn atol(per_block: fn(&Block) -> Option<f64>, scale: f64) -> Result<[f64; NX], I
                 b.name
             ))
         })?;
-        atol[b.start..b.start + b.len].fill(scale * size);
+        atol[blocks::range(b)].fill(scale * size);
     }
     Ok(atol)
 }
