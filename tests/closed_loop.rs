@@ -6,6 +6,8 @@
 
 mod common;
 
+use common::default_atols;
+
 use dfacs_analysis::closed_loop::analyse;
 use dfacs_analysis::control::design::{Design, LqgSpec, design};
 use dfacs_analysis::control::lqg::Lqg;
@@ -20,7 +22,7 @@ use dfacs_core::params::Params;
 use dfacs_core::residual::ResidualLog;
 use dfacs_core::simulate::{ControlInput, Integrator, Sample, SampledNoise, Simulation, simulate};
 use dfacs_core::state::{Disturbance, NW, NX};
-use dfacs_io::scenario::{Law, Scenario, default_atol};
+use dfacs_io::scenario::{Law, Scenario};
 use nalgebra::{Complex, DMatrix, DVector};
 
 const SCENARIO: &str = include_str!("../scenarios/taiji-closed-loop.toml");
@@ -210,10 +212,7 @@ fn nonlinear_response(d: &Design, w: [f64; NW], span: f64) -> Vec<[f64; NX]> {
     let period = d.spec.sample_period;
     // Tolerances far below the response (tens of nanometres): atol a
     // thousandth of the scenario default.
-    let atol: [f64; NX] = std::array::from_fn(|i| {
-        let block = blocks::containing(&blocks::X, i).expect("tiles");
-        default_atol(block).expect("a default") * 1e-3
-    });
+    let atol = default_atols().map(|a| a * 1e-3);
     let disturbances = Disturbances(vec![Box::new(ConstantDisturbance(w))]);
     let outcome = simulate(
         Simulation {

@@ -6,7 +6,7 @@
 
 mod common;
 
-use common::{dfacs, path};
+use common::{default_atols, dfacs, path};
 
 use std::fs;
 use std::process::{Command, Stdio};
@@ -18,7 +18,7 @@ use dfacs_core::integrate::{Adaptive, IntegrationError, Method};
 use dfacs_core::params::Params;
 use dfacs_core::simulate::{ControlInput, Integrator, RunError, Simulation, simulate};
 use dfacs_core::state::{Control, Disturbance, NU, NW, NX};
-use dfacs_io::scenario::default_atol;
+
 use serde_json::Value;
 
 /// A thrust whose second component turns NaN from t = 2 s on.
@@ -44,11 +44,7 @@ impl DisturbanceModel for InfiniteAfter3s {
 }
 
 fn adaptive(min_step: f64, rtol: f64) -> Integrator {
-    let mut atol = [0.0; NX];
-    for block in &blocks::X {
-        atol[blocks::range(block)].fill(default_atol(block).expect("a default"));
-    }
-    let mut settings = Adaptive::new(rtol, atol);
+    let mut settings = Adaptive::new(rtol, default_atols());
     settings.min_step = min_step;
     Integrator::Adaptive {
         method: Method::DormandPrince5,

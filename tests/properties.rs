@@ -7,8 +7,8 @@
 mod common;
 
 use common::random::{Point, points};
-use common::range;
 use common::round_trip_error;
+use common::{default_atols, range};
 use dfacs_core::absolute::{to_absolute, to_relative};
 use dfacs_core::blocks::{self, Kind};
 use dfacs_core::double_double::DoubleDouble;
@@ -18,7 +18,7 @@ use dfacs_core::model::Model;
 use dfacs_core::plant::Plant;
 use dfacs_core::reference;
 use dfacs_core::state::{NU, NW, NX};
-use dfacs_io::scenario::default_atol;
+
 use nalgebra::SVector;
 use num_dual::Dual64;
 use proptest::prelude::*;
@@ -69,11 +69,7 @@ proptest! {
             worst = worst.max(quaternion_norm_errors(x));
         })
         .map_err(|e| TestCaseError::fail(format!("rk4: {e}")))?;
-        let mut atol = [0.0; NX];
-        for b in &blocks::X {
-            atol[range(b)].fill(default_atol(b).unwrap_or(f64::NAN));
-        }
-        let settings = Adaptive::new(1e-10, atol);
+        let settings = Adaptive::new(1e-10, default_atols());
         for method in [Method::DormandPrince5, Method::Dop853] {
             let mut seen = 0;
             integrate_adaptive(&mut system, method, &settings, pt.t, pt.x, end, &outputs, |_, x| {

@@ -123,6 +123,14 @@ pub const ZERO_BLOCK_FLOOR: f64 = 1e-300;
 
 pub use dfacs_physics::blocks::range;
 
+/// The scenario's default absolute tolerance of every state entry.
+pub fn default_atols() -> [f64; NX] {
+    core::array::from_fn(|i| {
+        let block = blocks::containing(&blocks::X, i).expect("the blocks tile x");
+        dfacs_io::scenario::default_atol(block).expect("a default for every block")
+    })
+}
+
 /// Per state block (in [`blocks::X`] order): the largest `|got - want|`
 /// in the block divided by the largest `|want|` in the block, with the index
 /// in x where it occurs. NaN counts as infinitely wrong.
