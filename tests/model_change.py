@@ -99,10 +99,15 @@ def variant(tree):
     f_s, m_s = spacecraft_loads(''')
 
 
-def layout_blocks(tree, vector):
+def layout_vector(tree, vector):
+    """One vector of the regenerated layout (generated/ir/layout.json)."""
     ir = json.loads((tree / "generated/ir/layout.json").read_text())
     (v,) = [v for v in ir["vectors"] if v["name"] == vector]
-    return [b["name"] for b in v["blocks"]]
+    return v
+
+
+def layout_blocks(tree, vector):
+    return [b["name"] for b in layout_vector(tree, vector)["blocks"]]
 
 
 def dfacs(tree, target, args, stdin=None, expect=0):
@@ -136,7 +141,7 @@ def check_variant(tree, target, env):
         {"t": 1e4, "x": nominal, "w": {"F_DM1": force}, "jacobians": True})).stdout)
     if by_charge["xdot"] != by_force["xdot"]:
         sys.exit("q_1 E_1 does not act as the equal force F_DM1")
-    names = names_of(tree, "w")
+    names = layout_vector(tree, "w")["elements"]
     for k in range(3):
         e_col = names.index(f"E_1.{k + 1}")
         f_col = names.index(f"F_DM1.{k + 1}")
@@ -195,12 +200,6 @@ def nominal_state(tree, target):
     out = tree / "linear-variant"
     dfacs(tree, target, ["linearize", "-o", str(out), "-q"])
     return json.loads((out / "linear.json").read_text())["operating_point"]["x"]
-
-
-def names_of(tree, vector):
-    ir = json.loads((tree / "generated/ir/layout.json").read_text())
-    (v,) = [v for v in ir["vectors"] if v["name"] == vector]
-    return v["elements"]
 
 
 def main():
