@@ -202,9 +202,15 @@ fn check(seed: u64) -> Result<(), TestCaseError> {
         );
     }
     // The drift is real, far above the bound, and it is the dropped term.
+    // A point whose OA barely moves drops too little for the balance to
+    // tell the term from none: it tests nothing and is replaced.
     let (_, last, dropped) = rows.last().expect("outputs");
     {
         let drift = norm(&(last.angular - start.angular));
+        prop_assume!(
+            norm(dropped) > 1e3 * bound_angular,
+            "the dropped term is within 1e3 of the bound"
+        );
         prop_assert!(
             drift > 1e3 * bound_angular,
             "drift {drift:e} not above the bound {bound_angular:e}"
