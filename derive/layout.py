@@ -29,6 +29,7 @@ SUFFIXES = {
 # Admissibility of a parameter block.
 FINITE = "finite"  # every entry finite
 POSITIVE = "positive"  # every entry finite and > 0
+NON_NEGATIVE = "nonnegative"  # every entry finite and >= 0
 INERTIA = "inertia"  # symmetric (1e-12 relative) and positive definite
 
 # Assemblies, each an OA with its housing and test mass.
@@ -293,9 +294,9 @@ PARAMS = Layout("p", "Params", "The runtime parameters (docs/model.md section 4;
               default=lambda i: _diag(0.5, 3.3, 3.3),
               source="assumed: about 40 kg, 0.5 m long", rule=INERTIA),
         Block("oa{i}.k_p", SCALAR, "N m/rad", "flexure stiffness of the joint", key="k_p",
-              default=lambda i: [0.01], source="assumed"),
+              default=lambda i: [0.01], source="assumed", rule=NON_NEGATIVE),
         Block("oa{i}.c_p", SCALAR, "N m s/rad", "flexure damping of the joint", key="c_p",
-              default=lambda i: [0.0], source="assumed"),
+              default=lambda i: [0.0], source="assumed", rule=NON_NEGATIVE),
         Block("oa{i}.S_TT", MATRIX3, "N/m",
               "force per TM displacement, ORF_i (eq. 21; positive destabilises)", key="S_TT",
               default=lambda i: _scaled(K_TT, M_M), source=f"{LPF_STIFFNESS}, times m_M"),

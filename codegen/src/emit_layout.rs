@@ -659,6 +659,8 @@ pub fn params_module(layout: &Layout) -> Result<Option<(TokenStream, bool)>, Err
                 Finite,
                 /// Every entry finite and positive.
                 Positive,
+                /// Every entry finite and at least zero.
+                NonNegative,
                 /// A 3x3 inertia: finite, symmetric (to 1e-12 relative) and
                 /// positive definite.
                 Inertia,

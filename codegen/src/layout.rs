@@ -61,6 +61,7 @@ impl Kind {
 pub enum Rule {
     Finite,
     Positive,
+    NonNegative,
     Inertia,
 }
 
@@ -69,6 +70,7 @@ impl Rule {
         match self {
             Rule::Finite => "Finite",
             Rule::Positive => "Positive",
+            Rule::NonNegative => "NonNegative",
             Rule::Inertia => "Inertia",
         }
     }

@@ -10,7 +10,7 @@ use core::fmt;
 use nalgebra::Matrix3;
 
 use crate::blocks::{self, Block, entries, entries_mut, path};
-use crate::error::{Classified, Kind};
+use crate::error::{Classified, Kind, Num};
 pub use dfacs_layout::params::{DECLARED, Declared, Rule};
 pub use dfacs_layout::{Assembly, NP, Params};
 
@@ -25,6 +25,8 @@ pub enum ParamError {
     NotFinite { field: String },
     /// A value that must be positive is not.
     NotPositive { field: String, value: f64 },
+    /// A value that must be at least zero is not.
+    Negative { field: String, value: f64 },
     /// An inertia matrix is not symmetric.
     NotSymmetric {
         field: String,
@@ -39,8 +41,17 @@ impl fmt::Display for ParamError {
         match self {
             Self::NotFinite { field } => write!(f, "parameter `{field}` is not finite"),
             Self::NotPositive { field, value } => {
-                write!(f, "parameter `{field}` must be positive, got {value}")
+                write!(
+                    f,
+                    "parameter `{field}` must be positive, got {}",
+                    Num(*value)
+                )
             }
+            Self::Negative { field, value } => write!(
+                f,
+                "parameter `{field}` must be non-negative (a passive element), got {}",
+                Num(*value)
+            ),
             Self::NotSymmetric {
                 field,
                 relative_asymmetry,
@@ -72,7 +83,7 @@ fn declared() -> impl Iterator<Item = (&'static Block, Rule)> {
 
 /// Checks that the model is defined at these parameters, by the rule each
 /// block declares: every value finite (all blocks first), then `positive`
-/// blocks, then `inertia` blocks symmetric (to [`SYMMETRY_TOLERANCE`]
+/// blocks, then `nonnegative` blocks, then `inertia` blocks symmetric (to [`SYMMETRY_TOLERANCE`]
 /// relative) and positive definite.
 pub fn validate(p: &Params<f64>) -> Result<(), ParamError> {
     let flat = p.to_flat();
@@ -84,6 +95,14 @@ pub fn validate(p: &Params<f64>) -> Result<(), ParamError> {
     for (block, _) in declared().filter(|(_, rule)| *rule == Rule::Positive) {
         if let Some(&value) = entries(&flat, block).iter().find(|v| **v <= 0.0) {
             return Err(ParamError::NotPositive {
+                field: path(block),
+                value,
+            });
+        }
+    }
+    for (block, _) in declared().filter(|(_, rule)| *rule == Rule::NonNegative) {
+        if let Some(&value) = entries(&flat, block).iter().find(|v| **v < 0.0) {
+            return Err(ParamError::Negative {
                 field: path(block),
                 value,
             });

@@ -25,6 +25,7 @@
 use core::fmt;
 
 use dfacs_core::blocks::{self, Block};
+use dfacs_core::error::Num;
 use dfacs_core::layout::names;
 use dfacs_core::params::Params;
 use dfacs_core::state::{NU, NX};
@@ -239,7 +240,11 @@ impl fmt::Display for DesignError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             DesignError::Setting { field, value } => {
-                write!(f, "{field} must be positive and finite, got {value}")
+                write!(
+                    f,
+                    "{field} must be positive and finite, got {}",
+                    Num(*value)
+                )
             }
             DesignError::Linearize(e) => write!(f, "linearisation: {e}"),
             DesignError::Discrete(e) => write!(f, "discretisation: {e}"),

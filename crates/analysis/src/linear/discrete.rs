@@ -8,6 +8,7 @@
 
 use core::fmt;
 
+use dfacs_core::error::Num;
 use nalgebra::{DMatrix, DVector};
 
 use super::Affine;
@@ -36,7 +37,11 @@ impl fmt::Display for DiscreteError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             DiscreteError::SampleTime(ts) => {
-                write!(f, "sample time must be positive and finite, got {ts} s")
+                write!(
+                    f,
+                    "sample time must be positive and finite, got {} s",
+                    Num(*ts)
+                )
             }
             DiscreteError::NonFinite => {
                 write!(
