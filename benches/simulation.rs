@@ -95,13 +95,14 @@ fn adaptive(method: Method, rtol: f64, span: f64) -> Outcome {
         &[],
         |_, _| {},
     )
+    .map_err(IntegrationError::from)
 }
 
 fn rk4(span: f64) -> Outcome {
     let params = scenario::params();
     let x0 = scenario::initial_state(&params);
     let mut system = Plant::new(&params, scenario::inputs());
-    integrate_rk4(&mut system, 0.0, x0, span, RK4_STEP, |_, _| {})
+    integrate_rk4(&mut system, 0.0, x0, span, RK4_STEP, |_, _| {}).map_err(IntegrationError::from)
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {

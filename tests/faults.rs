@@ -177,10 +177,13 @@ fn a_non_finite_state_is_named_with_its_time() {
 
 #[test]
 fn a_step_size_collapse_names_its_time_step_and_limiting_entry() {
-    // A floor of 1 s under a tolerance that needs far smaller steps.
+    // A floor of 1 s under a tolerance that needs far smaller steps: the
+    // spacecraft spinning at 0.5 rad/s.
+    let mut x0 = nominal();
+    x0[dfacs_core::layout::index::x::W_S_3] += 0.5;
     let outcome = run(
         adaptive(1.0, 1e-14),
-        nominal(),
+        x0,
         ControlInput::None,
         &Disturbances::default(),
     );

@@ -148,7 +148,12 @@ fn a_singularity_stops_the_run_with_a_named_error() {
             |_, _| {},
         )
         .expect_err("cannot pass t = 1");
-        match &err {
+        // The work up to the failure comes with it.
+        assert!(
+            err.stats.accepted > 0 && err.stats.rhs_evaluations > 0,
+            "{err:?}"
+        );
+        match &err.error {
             IntegrationError::StepTooSmall { t, entry, .. }
             | IntegrationError::TooManyRejections { t, entry, .. } => {
                 assert!((0.9..=1.0).contains(t) && entry == "blow-up[0]", "{err}")
@@ -160,7 +165,11 @@ fn a_singularity_stops_the_run_with_a_named_error() {
         }
     }
     let err = integrate_rk4(&mut BlowUp, 0.0, [1.0], 2.0, 0.25, |_, _| {}).expect_err("blows up");
-    assert!(matches!(err, IntegrationError::NonFinite { .. }), "{err}");
+    assert!(
+        matches!(err.error, IntegrationError::NonFinite { .. }),
+        "{err}"
+    );
+    assert_eq!(err.stats.rhs_evaluations, 4 * err.stats.accepted + 4);
 }
 
 #[test]
@@ -177,6 +186,7 @@ fn bad_settings_are_refused() {
             outputs,
             |_, _| {},
         )
+        .map_err(|s| s.error)
     };
     let mut bad = ok.clone();
     bad.rtol = f64::NAN;
@@ -199,11 +209,12 @@ fn bad_settings_are_refused() {
         Err(IntegrationError::InvalidSettings(_))
     ));
     assert!(matches!(
-        integrate_rk4(&mut Oscillator, 0.0, [1.0, 0.0], 1.0, 0.0, |_, _| {}),
+        integrate_rk4(&mut Oscillator, 0.0, [1.0, 0.0], 1.0, 0.0, |_, _| {}).map_err(|s| s.error),
         Err(IntegrationError::InvalidSettings(_))
     ));
     assert!(matches!(
-        integrate_rk4(&mut Oscillator, 0.0, [f64::NAN, 0.0], 1.0, 0.1, |_, _| {}),
+        integrate_rk4(&mut Oscillator, 0.0, [f64::NAN, 0.0], 1.0, 0.1, |_, _| {})
+            .map_err(|s| s.error),
         Err(IntegrationError::NonFinite { .. })
     ));
 }

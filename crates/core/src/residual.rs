@@ -32,6 +32,17 @@ pub struct ResidualLog {
 }
 
 impl ResidualLog {
+    /// A log with room for `samples` samples, so that a run's log is sized
+    /// once rather than regrown.
+    pub fn with_capacity(samples: usize) -> Self {
+        ResidualLog {
+            t: Vec::with_capacity(samples),
+            total: Vec::with_capacity(samples),
+            coupling: Vec::with_capacity(samples),
+            ..Self::default()
+        }
+    }
+
     /// Adds one control sample.
     pub fn record(&mut self, sample: &Sample<'_>, params: &Params<f64>) {
         let x = State::from_flat(sample.x);

@@ -13,7 +13,7 @@
 use std::fmt;
 use std::sync::atomic::AtomicBool;
 
-use dfacs_physics::error::{Classified, Kind};
+use dfacs_physics::error::{Classified, Kind, Num};
 use dfacs_physics::inputs::{ControlLaw, DisturbanceModel, Inputs, ZeroOrderHold};
 use dfacs_physics::integrate::{
     Adaptive, IntegrationError, Method, Stats, integrate_adaptive, integrate_rk4,
@@ -135,7 +135,9 @@ impl fmt::Display for RunError {
                 then,
             } => write!(
                 f,
-                "input {entry} from the {source} is {value} at t = {t} s; then {then}"
+                "input {entry} from the {source} is {} at t = {} s; then {then}",
+                Num(*value),
+                Num(*t)
             ),
         }
     }
@@ -265,7 +267,11 @@ pub fn simulate_until(
         mut on_sample,
     } = sim;
     let outputs = output_times(span, output_interval);
-    let mut history = History::default();
+    // Every row is known before the run: the history never regrows.
+    let mut history = History {
+        t: Vec::with_capacity(outputs.len()),
+        x: Vec::with_capacity(outputs.len()),
+    };
     let mut stats = Stats::default();
     let mut samples = 0;
     let (mut t, mut x) = (0.0, x0);
@@ -306,12 +312,14 @@ pub fn simulate_until(
         {
             end = s;
         }
-        // The outputs this segment reaches, the last one snapped to its end.
-        let mut seg_outputs = Vec::new();
+        // The outputs this segment reaches: each row is written at its
+        // requested time, with the state at that time, or at the segment's
+        // end where the output lies within rounding beyond it.
+        let first_row = next_output;
         while next_output < outputs.len() && outputs[next_output] <= end + tol {
-            seg_outputs.push(outputs[next_output].min(end));
             next_output += 1;
         }
+        let rows = &outputs[first_row..next_output];
 
         let result = match &integrator {
             Integrator::Rk4 { step } => {
@@ -320,16 +328,22 @@ pub fn simulate_until(
                 // A hair above length/n, so that the n-th step lands on `end`
                 // rather than leaving a sliver of rounding.
                 let h = length / n * (1.0 + 4.0 * f64::EPSILON);
-                integrate_rk4(&mut plant, t, x, end, h, |_, _| {}).map(|(x_end, s)| {
-                    if seg_outputs.last() == Some(&end) {
-                        history.push(end, &x_end);
+                // RK4 segments end at every output: its rows lie at `end`.
+                integrate_rk4(&mut plant, t, x, end, h, |_, _| {}).inspect(|(x_end, _)| {
+                    for &row in rows {
+                        history.push(row, x_end);
                     }
-                    (x_end, s)
                 })
             }
             Integrator::Adaptive { method, settings } => {
                 let mut settings = (**settings).clone();
                 settings.initial_step = step_guess.map(|h| h.min(settings.max_step));
+                // The run's step budget, not each segment's.
+                settings.max_steps = settings
+                    .max_steps
+                    .saturating_sub(stats.accepted + stats.rejected);
+                let at: Vec<f64> = rows.iter().map(|r| r.min(end)).collect();
+                let mut row = rows.iter();
                 integrate_adaptive(
                     &mut plant,
                     *method,
@@ -337,9 +351,9 @@ pub fn simulate_until(
                     t,
                     x,
                     end,
-                    &seg_outputs,
+                    &at,
                     |tau, x_tau| {
-                        history.push(tau, x_tau);
+                        history.push(row.next().copied().unwrap_or(tau), x_tau);
                         progress(tau);
                     },
                 )
@@ -347,12 +361,13 @@ pub fn simulate_until(
         };
         let (x_end, s) = match result {
             Ok(r) => r,
-            Err(e) => {
+            Err(stopped) => {
+                add(&mut stats, stopped.stats);
                 return Outcome {
                     history,
                     stats,
                     samples,
-                    error: Some(run_error(plant.take_fault(), e)),
+                    error: Some(run_error(plant.take_fault(), stopped.error)),
                 };
             }
         };

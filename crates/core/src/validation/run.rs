@@ -10,7 +10,7 @@ use dfacs_physics::blocks::{self, Block, Kind, entries, key};
 use dfacs_physics::coverage::{self, Unimplemented};
 use dfacs_physics::error::{Classified, Kind as ErrorKind};
 use dfacs_physics::integrate::{
-    Adaptive, IntegrationError, Method, Stats, integrate_adaptive, integrate_rk4,
+    Adaptive, IntegrationError, Method, Stats, Stopped, integrate_adaptive, integrate_rk4,
 };
 use dfacs_physics::rotation::{conjugate, mul};
 use dfacs_physics::scalar::Real;
@@ -187,6 +187,12 @@ impl Classified for CaseError {
 impl From<IntegrationError> for CaseError {
     fn from(e: IntegrationError) -> Self {
         CaseError::Integration(e)
+    }
+}
+
+impl From<Stopped> for CaseError {
+    fn from(s: Stopped) -> Self {
+        CaseError::Integration(s.error)
     }
 }
 

@@ -4,7 +4,10 @@
 
 use super::dop853::Dop853;
 use super::dopri5::Dopri5;
-use super::{IntegrationError, OdeSystem, Stats, check_finite, check_interrupt, is_after};
+use super::{
+    IntegrationError, OdeSystem, Stats, Stopped, check_finite, check_interrupt, is_after, stopped,
+};
+use crate::error::Num;
 use crate::scalar::Real;
 
 /// Which embedded pair to run.
@@ -55,13 +58,13 @@ impl<const N: usize> Adaptive<N> {
         if !(self.rtol > 0.0 && self.rtol.is_finite()) {
             return bad(format!(
                 "rtol must be positive and finite, got {}",
-                self.rtol
+                Num(self.rtol)
             ));
         }
         if let Some(i) = self.atol.iter().position(|a| !(*a > 0.0 && a.is_finite())) {
             return bad(format!(
                 "atol[{i}] must be positive and finite, got {}",
-                self.atol[i]
+                Num(self.atol[i])
             ));
         }
         if self.min_step.is_nan()
@@ -71,12 +74,13 @@ impl<const N: usize> Adaptive<N> {
         {
             return bad(format!(
                 "need 0 < min_step <= max_step, got {} and {}",
-                self.min_step, self.max_step
+                Num(self.min_step),
+                Num(self.max_step)
             ));
         }
         match self.initial_step {
             Some(h) if !(h > 0.0 && h.is_finite()) => {
-                bad(format!("initial_step must be positive, got {h}"))
+                bad(format!("initial_step must be positive, got {}", Num(h)))
             }
             _ => Ok(()),
         }
@@ -93,16 +97,15 @@ impl<const N: usize> Adaptive<N> {
         (sum / N as f64).sqrt()
     }
 
-    /// The entry with the largest weighted error: what limits the step.
+    /// The entry with the largest weighted error: what limits the step. A
+    /// NaN error is the largest (it is what made the norm NaN).
     pub(super) fn worst<T: Real>(&self, e: &[f64; N], x: &[T; N], y: &[T; N]) -> usize {
+        let size = |i: usize| {
+            let w = self.weighted(e, x, y, i).abs();
+            if w.is_nan() { f64::INFINITY } else { w }
+        };
         (0..N)
-            .max_by(|&a, &b| {
-                let (wa, wb) = (
-                    self.weighted(e, x, y, a).abs(),
-                    self.weighted(e, x, y, b).abs(),
-                );
-                wa.partial_cmp(&wb).unwrap_or(core::cmp::Ordering::Less)
-            })
+            .max_by(|&a, &b| size(a).total_cmp(&size(b)))
             .unwrap_or(0)
     }
 }
@@ -149,7 +152,8 @@ pub(super) trait Pair<T: Real, const N: usize> {
 }
 
 /// Integrates from `t0` to `t_end`; `observe` sees the state at each of
-/// `outputs` (sorted, within [t0, t_end]). Returns the final state.
+/// `outputs` (sorted, within [t0, t_end]). Returns the final state, or
+/// the error with the work done up to it.
 #[allow(clippy::too_many_arguments)]
 pub fn integrate_adaptive<T: Real, const N: usize>(
     system: &mut impl OdeSystem<T, N>,
@@ -160,8 +164,9 @@ pub fn integrate_adaptive<T: Real, const N: usize>(
     t_end: T,
     outputs: &[T],
     observe: impl FnMut(T, &[T; N]),
-) -> Result<([T; N], Stats), IntegrationError> {
-    match method {
+) -> Result<([T; N], Stats), Stopped> {
+    let mut stats = Stats::default();
+    let result = match method {
         Method::DormandPrince5 => drive(
             &mut Dopri5::new(),
             system,
@@ -171,6 +176,7 @@ pub fn integrate_adaptive<T: Real, const N: usize>(
             t_end,
             outputs,
             observe,
+            &mut stats,
         ),
         Method::Dop853 => drive(
             &mut Dop853::new(),
@@ -181,8 +187,10 @@ pub fn integrate_adaptive<T: Real, const N: usize>(
             t_end,
             outputs,
             observe,
+            &mut stats,
         ),
-    }
+    };
+    stopped(result.map(|x| (x, stats)), stats)
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -195,7 +203,8 @@ fn drive<T: Real, const N: usize, P: Pair<T, N>>(
     t_end: T,
     outputs: &[T],
     mut observe: impl FnMut(T, &[T; N]),
-) -> Result<([T; N], Stats), IntegrationError> {
+    stats: &mut Stats,
+) -> Result<[T; N], IntegrationError> {
     settings.validate()?;
     if !is_after(t_end, t0) {
         return Err(IntegrationError::InvalidSettings(format!(
@@ -211,7 +220,6 @@ fn drive<T: Real, const N: usize, P: Pair<T, N>>(
         ));
     }
     check_finite(system, t0, &x0)?;
-    let mut stats = Stats::default();
     let mut x = x0;
     let mut t = t0;
     let mut f = system.derivative(t, &x);
@@ -223,6 +231,8 @@ fn drive<T: Real, const N: usize, P: Pair<T, N>>(
         next_output += 1;
     }
 
+    // A first step below the floor is tried at the floor: whether it fails
+    // is then known from an attempt, which names the entry that limits it.
     let mut h = match settings.initial_step {
         Some(h) => h,
         None => {
@@ -231,12 +241,13 @@ fn drive<T: Real, const N: usize, P: Pair<T, N>>(
             h
         }
     }
+    .max(settings.min_step)
     .min(settings.max_step);
     let expo = 1.0 / f64::from(P::ORDER + 1) - P::BETA * P::BETA_WEIGHT;
     let mut previous_error: f64 = 1e-4;
     let mut rejections: u32 = 0;
     let mut rejected_last = false;
-    // The entry whose error limited the last rejected step.
+    // The entry with the largest error in the last attempt.
     let mut limiting = 0;
 
     while t < t_end {
@@ -271,6 +282,7 @@ fn drive<T: Real, const N: usize, P: Pair<T, N>>(
             attempt.error
         };
         let fac11 = error.powf(expo);
+        limiting = attempt.worst;
         if error <= 1.0 {
             let t_new = if lands { target } else { t + step };
             let mut x_new = attempt.x_new;
@@ -308,7 +320,6 @@ fn drive<T: Real, const N: usize, P: Pair<T, N>>(
         } else {
             stats.rejected += 1;
             rejections += 1;
-            limiting = attempt.worst;
             if rejections > settings.max_rejections {
                 return Err(IntegrationError::TooManyRejections {
                     t: t.to_f64(),
@@ -328,7 +339,7 @@ fn drive<T: Real, const N: usize, P: Pair<T, N>>(
             }
         }
     }
-    Ok((x, stats))
+    Ok(x)
 }
 
 /// Hairer's starting step: from the sizes of x, f and an estimate of f'.

@@ -16,7 +16,7 @@ use std::fmt;
 pub use adaptive::{Adaptive, Method, integrate_adaptive};
 pub use rk4::{integrate_rk4, rk4_step};
 
-use crate::error::{Classified, Kind};
+use crate::error::{Classified, Kind, Num};
 use crate::scalar::Real;
 
 /// A system of ordinary differential equations dx/dt = f(t, x).
@@ -73,7 +73,11 @@ impl fmt::Display for IntegrationError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             IntegrationError::NonFinite { t, entry } => {
-                write!(f, "state entry {entry} became non-finite at t = {t} s")
+                write!(
+                    f,
+                    "state entry {entry} became non-finite at t = {} s",
+                    Num(*t)
+                )
             }
             IntegrationError::StepTooSmall {
                 t,
@@ -82,19 +86,23 @@ impl fmt::Display for IntegrationError {
                 entry,
             } => write!(
                 f,
-                "step size {step:e} s fell below its floor {floor:e} s at t = {t} s, limited by {entry}"
+                "step size {} s fell below its floor {} s at t = {} s, limited by {entry}",
+                Num(*step),
+                Num(*floor),
+                Num(*t)
             ),
             IntegrationError::TooManyRejections { t, count, entry } => {
                 write!(
                     f,
-                    "{count} rejected steps in a row at t = {t} s, limited by {entry}"
+                    "{count} rejected steps in a row at t = {} s, limited by {entry}",
+                    Num(*t)
                 )
             }
             IntegrationError::Interrupted { t } => {
-                write!(f, "interrupted after the step to t = {t} s")
+                write!(f, "interrupted after the step to t = {} s", Num(*t))
             }
             IntegrationError::TooManySteps { t, steps } => {
-                write!(f, "step budget of {steps} used up at t = {t} s")
+                write!(f, "step budget of {steps} used up at t = {} s", Num(*t))
             }
             IntegrationError::InvalidSettings(why) => {
                 write!(f, "invalid integrator settings: {why}")
@@ -104,6 +112,38 @@ impl fmt::Display for IntegrationError {
 }
 
 impl std::error::Error for IntegrationError {}
+
+/// A run that stopped early, with the work it did up to there.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Stopped {
+    pub error: IntegrationError,
+    pub stats: Stats,
+}
+
+impl fmt::Display for Stopped {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        self.error.fmt(f)
+    }
+}
+
+impl std::error::Error for Stopped {}
+
+impl From<Stopped> for IntegrationError {
+    fn from(s: Stopped) -> Self {
+        s.error
+    }
+}
+
+impl Classified for Stopped {
+    fn kind(&self) -> Kind {
+        self.error.kind()
+    }
+}
+
+/// `result`'s error with the work `stats` done up to it.
+fn stopped<V>(result: Result<V, IntegrationError>, stats: Stats) -> Result<V, Stopped> {
+    result.map_err(|error| Stopped { error, stats })
+}
 
 impl Classified for IntegrationError {
     fn kind(&self) -> Kind {

@@ -1,12 +1,16 @@
 //! Classic fourth-order Runge-Kutta with a fixed step.
 
-use super::{IntegrationError, OdeSystem, Stats, check_finite, check_interrupt, combine, is_after};
+use super::{
+    IntegrationError, OdeSystem, Stats, Stopped, check_finite, check_interrupt, combine, is_after,
+    stopped,
+};
 use crate::scalar::Real;
 
 /// Integrates from `t0` to `t_end` with steps of `h`; the last step is
 /// shorter where needed to end exactly on `t_end`. Step k starts at
 /// `t0 + k h` (no accumulated rounding of t). `observe` sees the initial
-/// state and every accepted state.
+/// state and every accepted state. A run that stops early returns the
+/// work it did with its error.
 pub fn integrate_rk4<T: Real, const N: usize>(
     system: &mut impl OdeSystem<T, N>,
     t0: T,
@@ -14,19 +18,20 @@ pub fn integrate_rk4<T: Real, const N: usize>(
     t_end: T,
     h: T,
     mut observe: impl FnMut(T, &[T; N]),
-) -> Result<([T; N], Stats), IntegrationError> {
+) -> Result<([T; N], Stats), Stopped> {
+    let mut stats = Stats::default();
     if !is_after(h, T::zero()) || !is_after(t_end, t0) {
-        return Err(IntegrationError::InvalidSettings(format!(
+        let why = IntegrationError::InvalidSettings(format!(
             "RK4 needs a positive step and t_end > t0 (step {:e} s, span {:e}..{:e} s)",
             h.to_f64(),
             t0.to_f64(),
             t_end.to_f64()
-        )));
+        ));
+        return stopped(Err(why), stats);
     }
-    let mut stats = Stats::default();
     let mut x = x0;
     let mut t = t0;
-    check_finite(system, t, &x)?;
+    stopped(check_finite(system, t, &x), stats)?;
     observe(t, &x);
     let mut k: u64 = 0;
     while t < t_end {
@@ -38,10 +43,10 @@ pub fn integrate_rk4<T: Real, const N: usize>(
         x = rk4_step(system, t, &x, t_next - t);
         stats.rhs_evaluations += 4;
         t = t_next;
-        check_finite(system, t, &x)?;
+        stopped(check_finite(system, t, &x), stats)?;
         stats.accepted += 1;
         observe(t, &x);
-        check_interrupt(system, t)?;
+        stopped(check_interrupt(system, t), stats)?;
     }
     Ok((x, stats))
 }
