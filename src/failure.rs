@@ -1,12 +1,15 @@
-//! The one mapping from an error to the program's exit status and message.
+//! The one mapping from an error to the program's exit status and message,
+//! and the one writer of messages to stderr.
 
 use std::fmt;
+use std::io::Write;
 
 use dfacs_core::{Classified, Kind};
 
 /// Exit status of refused input.
 pub const BAD_INPUT: u8 = 2;
-/// Exit status of a run stopped by SIGINT, as a shell reports it.
+/// Exit status of a run stopped by a signal without a number on record
+/// (SIGINT's, as a shell reports it).
 pub const INTERRUPTED: u8 = 130;
 
 /// Why a command failed: the kind decides the exit status, the message is
@@ -49,12 +52,15 @@ impl Failure {
         }
     }
 
-    /// The process exit status.
+    /// The process exit status: 128 + the signal's number for a run a
+    /// signal stopped.
     pub fn exit_code(&self) -> u8 {
         match self.kind {
             Kind::Input => BAD_INPUT,
             Kind::Failure => 1,
-            Kind::Interrupted => INTERRUPTED,
+            Kind::Interrupted => crate::signals::received()
+                .and_then(|s| u8::try_from(128 + s).ok())
+                .unwrap_or(INTERRUPTED),
         }
     }
 }
@@ -62,5 +68,53 @@ impl Failure {
 impl fmt::Display for Failure {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(&self.message)
+    }
+}
+
+/// Writes `dfacs: LEVEL: MESSAGE` to stderr as one line: control
+/// characters escaped and each backquoted echo of the input cut to about
+/// 100 characters. A closed stderr is no reason to fail (or to panic): the
+/// exit status still says what happened.
+pub fn report(level: &str, message: &str) {
+    let line = format!("dfacs: {level}: {}\n", one_line(message));
+    let _ = std::io::stderr().lock().write_all(line.as_bytes());
+}
+
+/// `message` with control characters escaped and every `quoted` span cut to
+/// [`dfacs_core::error::ECHO_CHARS`] characters.
+fn one_line(message: &str) -> String {
+    let mut out = String::with_capacity(message.len().min(4096));
+    for (i, part) in message.split('`').enumerate() {
+        if i > 0 {
+            out.push('`');
+        }
+        if i % 2 == 1 {
+            out += &dfacs_core::error::Echo(part).to_string();
+        } else {
+            for c in part.chars() {
+                if c.is_control() {
+                    out.extend(c.escape_default());
+                } else {
+                    out.push(c);
+                }
+            }
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::one_line;
+
+    #[test]
+    fn messages_are_one_short_line() {
+        let long = "m".repeat(500);
+        let line = one_line(&format!(
+            "unknown variant `{long}`, expected `a`\n\u{1b}[0m"
+        ));
+        assert!(line.len() < 200, "{line}");
+        assert!(!line.contains('\n') && !line.contains('\u{1b}'), "{line:?}");
+        assert!(line.ends_with("expected `a`\\n\\u{1b}[0m"), "{line}");
     }
 }

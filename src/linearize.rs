@@ -8,7 +8,7 @@ use dfacs_analysis::linear::modes::{self, Behaviour, Mode};
 use dfacs_analysis::linear::{Linearization, OperatingPoint, Signal, linearize};
 use dfacs_core::params::Params;
 use dfacs_io::linear as export;
-use dfacs_io::scenario::Scenario;
+use dfacs_io::output;
 
 use crate::failure::Failure;
 
@@ -37,10 +37,7 @@ pub struct LinearizeArgs {
 /// The parameters of the scenario at `path`, applied to the Taiji default
 /// and validated.
 fn load_params(path: &Path) -> Result<Params<f64>, Failure> {
-    let origin = path.display().to_string();
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| Failure::input(format!("cannot read {origin}: {e}")))?;
-    let scenario = Scenario::parse(&text, &origin).map_err(|e| Failure::input(e.to_string()))?;
+    let (origin, scenario) = crate::simulate::read(Some(path))?;
     scenario
         .params
         .apply(&Params::taiji())
@@ -72,6 +69,10 @@ pub fn run(args: &LinearizeArgs) -> Result<(), Failure> {
 }
 
 fn compute(args: &LinearizeArgs) -> Result<Report, Failure> {
+    // The folder is made and checked before the work.
+    std::fs::create_dir_all(&args.output)
+        .and_then(|()| output::check_writable(&args.output.join("linear.json")))
+        .map_err(|e| Failure::input(format!("cannot write {}: {e}", args.output.display())))?;
     let params = match &args.scenario {
         Some(path) => load_params(path)?,
         None => Params::taiji(),
@@ -90,10 +91,6 @@ fn compute(args: &LinearizeArgs) -> Result<Report, Failure> {
     })?;
     let modes = modes::analyse(&lin.reduced, &modes::dofs(&params))
         .map_err(|e| Failure::failed(format!("modal analysis: {e}")))?;
-    let cannot_write = |path: &Path, e: std::io::Error| {
-        Failure::failed(format!("cannot write {}: {e}", path.display()))
-    };
-    std::fs::create_dir_all(&args.output).map_err(|e| cannot_write(&args.output, e))?;
     let writers: [(&str, WriteFile<'_>); 3] = [
         ("linear.json", &|p| {
             export::write_json(p, &lin, &discrete, &modes)
@@ -104,7 +101,7 @@ fn compute(args: &LinearizeArgs) -> Result<Report, Failure> {
     let mut files = Vec::new();
     for (name, write) in writers {
         let path = args.output.join(name);
-        write(&path).map_err(|e| cannot_write(&path, e))?;
+        write(&path).map_err(|e| Failure::failed(format!("cannot write {e}")))?;
         files.push(path);
     }
     Ok(Report {

@@ -8,6 +8,7 @@ mod linearize;
 mod nominal;
 mod progress;
 mod rhs;
+mod signals;
 mod simulate;
 mod validate;
 
@@ -59,24 +60,28 @@ fn main() -> ExitCode {
         Command::Rhs => rhs::run(),
         Command::Nominal => print(&nominal::table(&dfacs_core::params::Params::taiji())),
         Command::Simulate(args) => simulate::run(&args),
-        Command::Scenario(args) => simulate::print_default(&args),
+        Command::Scenario(args) => simulate::scenario(&args),
         Command::Validate(args) => validate::run(&args),
         Command::Linearize(args) => linearize::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("dfacs: error: {e}");
+            failure::report("error", &e.message);
             ExitCode::from(e.exit_code())
         }
     }
 }
 
-/// Writes a command's output to stdout; a closed stdout (`| head`) is a
-/// failure to report, not a panic.
+/// Writes a command's output to stdout. A closed stdout (`| head`) ends
+/// the output quietly, as in ripgrep: whatever the command wrote to files
+/// is written, and the exit status is the command's own.
 pub fn print(text: &str) -> Result<(), Failure> {
     let mut out = io::stdout().lock();
-    out.write_all(text.as_bytes())
-        .and_then(|()| out.flush())
-        .map_err(|e| Failure::failed(format!("cannot write stdout: {e}")))
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Err(e) if e.kind() != io::ErrorKind::BrokenPipe => {
+            Err(Failure::failed(format!("cannot write stdout: {e}")))
+        }
+        _ => Ok(()),
+    }
 }

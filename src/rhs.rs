@@ -1,14 +1,17 @@
-//! `dfacs rhs`: one JSON request on stdin, one JSON response on stdout.
+//! `dfacs rhs`: one JSON request on stdin (read within
+//! [`MAX_REQUEST_BYTES`]), one JSON response on stdout, warnings on stderr.
 
-use std::io::{self, Read};
+use dfacs_io::input::read_text;
+use dfacs_io::rhs_json::{MAX_REQUEST_BYTES, evaluate};
 
-use crate::failure::Failure;
+use crate::failure::{Failure, report};
 
 pub fn run() -> Result<(), Failure> {
-    let mut request = String::new();
-    io::stdin()
-        .read_to_string(&mut request)
-        .map_err(|e| Failure::input(format!("cannot read stdin: {e}")))?;
-    let response = dfacs_io::rhs_json::evaluate(&request).map_err(|e| Failure::of(&e))?;
-    crate::print(&format!("{response}\n"))
+    let request = read_text(std::io::stdin().lock(), MAX_REQUEST_BYTES, "stdin")
+        .map_err(|e| Failure::of(&e))?;
+    let evaluation = evaluate(&request).map_err(|e| Failure::of(&e))?;
+    for w in &evaluation.warnings {
+        report("warning", w);
+    }
+    crate::print(&format!("{}\n", evaluation.json))
 }

@@ -2,7 +2,6 @@
 //! the progress bar, the interrupt handler and the summary.
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use dfacs_analysis::closed_loop::{ControllerRecord, analyse, excursions};
@@ -16,9 +15,12 @@ use dfacs_core::simulate::{
 use dfacs_core::state::State;
 use dfacs_core::{Classified, Kind};
 use dfacs_io::closed_loop::{write_controller, write_log, write_spectra};
+use dfacs_io::input;
 use dfacs_io::output::{self, FileNote, RunFolder, RunRecord, Status, Work};
 use dfacs_io::plots;
-use dfacs_io::scenario::{DisturbanceSpec, Law, Resolved, Scenario, TAIJI_DEFAULT_TOML};
+use dfacs_io::scenario::{
+    DisturbanceSpec, Law, MAX_SCENARIO_BYTES, Resolved, Scenario, TAIJI_DEFAULT_TOML,
+};
 
 use crate::failure::Failure;
 use crate::progress::Progress;
@@ -39,33 +41,52 @@ pub struct SimulateArgs {
 
 /// `dfacs scenario`.
 #[derive(clap::Args, Debug, Clone)]
+#[group(required = true, multiple = false)]
 pub struct ScenarioArgs {
     /// Write the embedded default scenario, commented, to stdout.
-    #[arg(long, required = true)]
+    #[arg(long)]
     pub print_default: bool,
+    /// Check a scenario as `simulate` would, without running it: exit 0
+    /// and its size (rows, steps, samples) or exit 2 and the field.
+    #[arg(long, value_name = "SCENARIO")]
+    pub check: Option<PathBuf>,
 }
 
-/// `dfacs scenario --print-default`.
-pub fn print_default(_args: &ScenarioArgs) -> Result<(), Failure> {
-    crate::print(TAIJI_DEFAULT_TOML)
+/// `dfacs scenario --print-default | --check SCENARIO`.
+pub fn scenario(args: &ScenarioArgs) -> Result<(), Failure> {
+    let Some(path) = &args.check else {
+        return crate::print(TAIJI_DEFAULT_TOML);
+    };
+    let (origin, scenario) = read(Some(path))?;
+    let (resolved, inputs) = scenario
+        .resolve(&origin)
+        .map_err(|e| Failure::input(e.to_string()))?;
+    let period = inputs.law.period();
+    control_input(inputs.law, &resolved, &origin)?;
+    let rows = dfacs_core::simulate::output_times(resolved.span, resolved.output_interval).len();
+    let samples = period.map_or(0.0, |p| (resolved.span / p).floor() + 1.0);
+    crate::print(&format!(
+        "{origin}: valid; {rows} output rows, {samples} control samples\n"
+    ))
+}
+
+/// The scenario at `path` (read within [`MAX_SCENARIO_BYTES`]), or the
+/// embedded default; with its origin for messages.
+pub(crate) fn read(path: Option<&Path>) -> Result<(String, Scenario), Failure> {
+    let Some(path) = path else {
+        let default = Scenario::taiji_default().map_err(|e| Failure::input(e.to_string()))?;
+        return Ok(("embedded default".to_owned(), default));
+    };
+    let origin = path.display().to_string();
+    let file = std::fs::File::open(path)
+        .map_err(|e| Failure::input(format!("cannot read {origin}: {e}")))?;
+    let text = input::read_text(file, MAX_SCENARIO_BYTES, &origin).map_err(|e| Failure::of(&e))?;
+    let scenario = Scenario::parse(&text, &origin).map_err(|e| Failure::input(e.to_string()))?;
+    Ok((origin, scenario))
 }
 
 /// The ORF axes, by index.
 const AXES: [&str; 3] = ["x", "y", "z"];
-
-/// Set by the first SIGINT (Ctrl-C): the run stops after its current step.
-static INTERRUPTED: AtomicBool = AtomicBool::new(false);
-
-/// The first SIGINT stops the run cleanly; a second one ends the process at
-/// once (the folder keeps its INCOMPLETE marker).
-fn handle_interrupts() -> Result<(), Failure> {
-    ctrlc::try_set_handler(|| {
-        if INTERRUPTED.swap(true, Ordering::Relaxed) {
-            std::process::exit(i32::from(crate::failure::INTERRUPTED));
-        }
-    })
-    .map_err(|e| Failure::failed(format!("cannot install the interrupt handler: {e}")))
-}
 
 /// The control input the driver flies, and the design behind an LQG law.
 fn control_input(
@@ -96,35 +117,29 @@ fn control_input(
     })
 }
 
-/// `dfacs simulate`: runs the scenario and writes its run folder.
+/// `dfacs simulate`: runs the scenario and writes its run folder, then
+/// reports: a closed stdout or stderr loses no file.
 pub fn run(args: &SimulateArgs) -> Result<(), Failure> {
-    let (origin, scenario) = match &args.scenario {
-        Some(path) => {
-            let origin = path.display().to_string();
-            let text = std::fs::read_to_string(path)
-                .map_err(|e| Failure::input(format!("cannot read {origin}: {e}")))?;
-            let scenario = Scenario::parse(&text, &origin);
-            (origin, scenario)
-        }
-        None => ("embedded default".to_owned(), Scenario::taiji_default()),
-    };
-    let bad = |e: dfacs_io::scenario::ScenarioError| Failure::input(e.to_string());
-    let scenario = scenario.map_err(bad)?;
-    let (resolved, inputs) = scenario.resolve(&origin).map_err(bad)?;
+    // Before the folder is touched, so that a signal finds the run ready.
+    let stop = crate::signals::install()?;
+    let (origin, scenario) = read(args.scenario.as_deref())?;
+    let (resolved, inputs) = scenario
+        .resolve(&origin)
+        .map_err(|e| Failure::input(e.to_string()))?;
     let (control, design) = control_input(inputs.law, &resolved, &origin)?;
     let dir = args
         .output
         .clone()
         .unwrap_or_else(|| Path::new("runs").join(folder_name(&resolved.name)));
-    let folder = RunFolder::create(&dir).map_err(|e| {
-        Failure::failed(format!(
-            "cannot create the run folder {}: {e}",
-            dir.display()
-        ))
-    })?;
+    let folder = RunFolder::create(&dir).map_err(|e| Failure::of(&e))?;
 
     let mut noise = inputs.noise;
-    let mut residual = ResidualLog::default();
+    // One entry per control sample, bounded by the scenario's limits.
+    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+    let samples = design
+        .as_ref()
+        .map_or(0, |d| (resolved.span / d.spec.sample_period) as usize + 2);
+    let mut residual = ResidualLog::with_capacity(samples);
     let params = &resolved.params;
     let mut log_sample = |s: &Sample<'_>| residual.record(s, params);
     let sim = Simulation {
@@ -140,7 +155,6 @@ pub fn run(args: &SimulateArgs) -> Result<(), Failure> {
             .is_some()
             .then_some(&mut log_sample as &mut dyn FnMut(&Sample<'_>)),
     };
-    handle_interrupts()?;
     let started = Instant::now();
     let bar = Progress::new(&resolved.name, args.quiet);
     let span = resolved.span;
@@ -151,7 +165,7 @@ pub fn run(args: &SimulateArgs) -> Result<(), Failure> {
             t / span,
         );
     };
-    let outcome = simulate_until(sim, progress, &INTERRUPTED);
+    let outcome = simulate_until(sim, progress, stop);
     bar.finish();
     let wall = started.elapsed();
 
@@ -168,24 +182,34 @@ pub fn run(args: &SimulateArgs) -> Result<(), Failure> {
             resolved.housing.gap[exit.axis],
         ));
     }
-    for w in &warnings {
-        eprintln!("dfacs: warning: {w}");
-    }
     let status = match &outcome.error {
         None => Status::Complete,
         Some(e) if e.kind() == Kind::Interrupted => Status::Interrupted(e.to_string()),
         Some(e) => Status::Failed(e.to_string()),
     };
-    write_folder(
-        &folder,
-        &origin,
-        &resolved,
-        &outcome,
-        &warnings,
-        status.clone(),
+    let files = Files {
+        folder: &folder,
+        origin: &origin,
+        resolved: &resolved,
+        outcome: &outcome,
+        warnings: &warnings,
         wall,
-    )
-    .map_err(|e| Failure::failed(format!("cannot write {}: {e}", dir.display())))?;
+    };
+    let written = files.write(&status, design.as_ref(), &residual);
+    for w in &warnings {
+        crate::failure::report("warning", w);
+    }
+    let closed_loop = match written {
+        Ok(summary) => summary,
+        Err(e) => {
+            let why = format!("cannot write {e}");
+            let _ = folder.mark_incomplete(&format!("{why}\n"));
+            return Err(Failure::failed(format!(
+                "{why}; {} is marked INCOMPLETE",
+                dir.display()
+            )));
+        }
+    };
     match status {
         Status::Complete => {}
         Status::Failed(why) => {
@@ -206,14 +230,6 @@ pub fn run(args: &SimulateArgs) -> Result<(), Failure> {
             ));
         }
     }
-    // Only a complete run's log makes spectra that can be read as whole.
-    let closed_loop = match &design {
-        Some(design) => {
-            write_closed_loop(folder.dir(), design, &residual, &resolved.housing.gap)
-                .map_err(|e| Failure::failed(format!("cannot write {}: {e}", dir.display())))?
-        }
-        None => String::new(),
-    };
     folder
         .complete()
         .map_err(|e| Failure::failed(format!("cannot finish {}: {e}", dir.display())))?;
@@ -301,64 +317,90 @@ fn folder_name(name: &str) -> String {
     }
 }
 
-#[allow(clippy::too_many_arguments)]
-fn write_folder(
-    folder: &RunFolder,
-    origin: &str,
-    resolved: &Resolved,
-    outcome: &Outcome,
-    warnings: &[String],
-    status: Status,
+/// What a run folder is written from.
+struct Files<'a> {
+    folder: &'a RunFolder,
+    origin: &'a str,
+    resolved: &'a Resolved,
+    outcome: &'a Outcome,
+    warnings: &'a [String],
     wall: Duration,
-) -> Result<(), Box<dyn std::error::Error>> {
-    let history = &outcome.history;
-    // The history of a run that stopped early is named so, lest a copy of it
-    // pass for a whole run.
-    let stem = match status {
-        Status::Complete => "history",
-        Status::Failed(_) | Status::Interrupted(_) => "history.incomplete",
-    };
-    let (csv, npz) = (format!("{stem}.csv"), format!("{stem}.npz"));
-    output::write_csv(&folder.path(&csv), history)?;
-    output::write_npz(&folder.path(&npz), history)?;
-    let note = |file: &str, holds: &str| FileNote {
-        file: file.to_owned(),
-        holds: holds.to_owned(),
-    };
-    let nx = dfacs_core::state::NX;
-    let record = RunRecord {
-        program: env!("CARGO_PKG_NAME"),
-        version: env!("CARGO_PKG_VERSION"),
-        model: output::model_hash(),
-        origin,
-        status,
-        scenario: resolved,
-        work: Work {
-            rows: history.t.len(),
-            end_time: history.t.last().copied().unwrap_or(0.0),
-            rhs_evaluations: outcome.stats.rhs_evaluations,
-            accepted_steps: outcome.stats.accepted,
-            rejected_steps: outcome.stats.rejected,
-            control_samples: outcome.samples,
-            wall_seconds: wall.as_secs_f64(),
-        },
-        warnings,
-        files: vec![
-            note(
-                &csv,
-                &format!("t and the {nx} states per output row; header `name [unit]`"),
+}
+
+impl Files<'_> {
+    /// Writes the history, `run.json` and the figures, and a complete
+    /// closed-loop run's files; returns the closed-loop summary lines. An
+    /// error names the file.
+    fn write(
+        &self,
+        status: &Status,
+        design: Option<&Design>,
+        residual: &ResidualLog,
+    ) -> Result<String, Box<dyn std::error::Error>> {
+        self.write_run(status.clone())?;
+        // Only a complete run's log makes spectra that can be read as whole.
+        match (status, design) {
+            (Status::Complete, Some(design)) => write_closed_loop(
+                self.folder.dir(),
+                design,
+                residual,
+                &self.resolved.housing.gap,
             ),
-            note(
-                &npz,
-                &format!("`t` (N,) [s] and `x` (N, {nx}), columns as in `columns`"),
-            ),
-            note("*.png, *.svg", &plots::figure_stems().join(", ")),
-        ],
-        columns: output::columns(),
-    };
-    record.write(&folder.path("run.json"))?;
-    plots::render(folder.dir(), history, &resolved.params)?;
-    Ok(())
+            _ => Ok(String::new()),
+        }
+    }
+
+    fn write_run(&self, status: Status) -> Result<(), Box<dyn std::error::Error>> {
+        let (folder, outcome, resolved) = (self.folder, self.outcome, self.resolved);
+        let history = &outcome.history;
+        // The history of a run that stopped early is named so, lest a copy
+        // of it pass for a whole run.
+        let stem = match status {
+            Status::Complete => "history",
+            Status::Failed(_) | Status::Interrupted(_) => "history.incomplete",
+        };
+        let (csv, npz) = (format!("{stem}.csv"), format!("{stem}.npz"));
+        output::write_csv(&folder.path(&csv), history)?;
+        output::write_npz(&folder.path(&npz), history)?;
+        let note = |file: &str, holds: &str| FileNote {
+            file: file.to_owned(),
+            holds: holds.to_owned(),
+        };
+        let nx = dfacs_core::state::NX;
+        let record = RunRecord {
+            program: env!("CARGO_PKG_NAME"),
+            version: env!("CARGO_PKG_VERSION"),
+            model: output::model_hash(),
+            origin: self.origin,
+            status,
+            scenario: resolved,
+            work: Work {
+                rows: history.t.len(),
+                end_time: history.t.last().copied().unwrap_or(0.0),
+                rhs_evaluations: outcome.stats.rhs_evaluations,
+                accepted_steps: outcome.stats.accepted,
+                rejected_steps: outcome.stats.rejected,
+                control_samples: outcome.samples,
+                wall_seconds: self.wall.as_secs_f64(),
+            },
+            warnings: self.warnings,
+            files: vec![
+                note(
+                    &csv,
+                    &format!("t and the {nx} states per output row; header `name [unit]`"),
+                ),
+                note(
+                    &npz,
+                    &format!("`t` (N,) [s] and `x` (N, {nx}), columns as in `columns`"),
+                ),
+                note("*.png, *.svg", &plots::figure_stems().join(", ")),
+            ],
+            columns: output::columns(),
+        };
+        record.write(&folder.path("run.json"))?;
+        plots::render(folder.dir(), history, &resolved.params)?;
+        Ok(())
+    }
 }
 
 fn summary(

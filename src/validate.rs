@@ -6,6 +6,7 @@ use dfacs_core::double_double::DoubleDouble;
 use dfacs_core::validation::convergence::sweep;
 use dfacs_core::validation::scenario::CASES;
 use dfacs_core::validation::{CaseResult, run_case};
+use dfacs_io::output::check_writable;
 use dfacs_io::plots::validation as plots;
 use dfacs_io::validation::{convergence_table, table, write_json};
 
@@ -35,8 +36,12 @@ pub struct ValidateArgs {
 
 /// Runs what `args` asks for and prints the report.
 pub fn run(args: &ValidateArgs) -> Result<(), Failure> {
+    // Every output is made and checked before the minutes of work.
     std::fs::create_dir_all(&args.output)
-        .map_err(|e| Failure::failed(format!("cannot create {}: {e}", args.output.display())))?;
+        .map_err(|e| Failure::input(format!("cannot create {}: {e}", args.output.display())))?;
+    if let Some(path) = &args.json {
+        check_writable(path).map_err(|e| Failure::input(format!("cannot write {e}")))?;
+    }
     let mut report = String::new();
     let mut results: Vec<CaseResult> = Vec::new();
     let mut convergence = None;
@@ -85,7 +90,7 @@ pub fn run(args: &ValidateArgs) -> Result<(), Failure> {
             &results,
             convergence.as_ref(),
         )
-        .map_err(|e| Failure::failed(format!("cannot write {}: {e}", path.display())))?;
+        .map_err(|e| Failure::failed(format!("cannot write {e}")))?;
         report.push_str(&format!("figures written to {}\n", path.display()));
     }
     crate::print(&report)

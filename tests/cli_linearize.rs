@@ -239,9 +239,9 @@ fn refuses_bad_input_with_a_clear_message() {
     assert_refused(&["--ts", "0", "--output", out], 2, "--ts");
     assert_refused(&["--ts", "inf", "--output", out], 2, "--ts");
     assert_refused(&["--t0", "NaN", "--output", out], 2, "--t0");
-    // A file where the folder should be: the run fails (status 1).
+    // A file where the folder should be: refused before the work (status 2).
     let file = write(dir.path(), "occupied", "");
-    assert_refused(&["--output", &file], 1, "occupied");
+    assert_refused(&["--output", &file], 2, "occupied");
     assert!(
         std::fs::read_dir(dir.path()).expect("listable").all(|e| !e
             .expect("entry")

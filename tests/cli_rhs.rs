@@ -3,9 +3,6 @@
 
 mod common;
 
-use std::io::Write;
-use std::process::{Command, Stdio};
-
 use common::{assert_refusal, load_vectors, max_block_scaled_error};
 use dfacs_core::layout::index::x as at;
 use dfacs_core::params::Params;
@@ -15,20 +12,7 @@ use serde_json::{Value, json};
 
 /// Runs `dfacs rhs` on `input`; returns (exit code, stdout, stderr).
 fn run(input: &str) -> (i32, String, String) {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_dfacs"))
-        .arg("rhs")
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("dfacs starts");
-    child
-        .stdin
-        .take()
-        .expect("stdin is piped")
-        .write_all(input.as_bytes())
-        .expect("request written");
-    let out = child.wait_with_output().expect("dfacs finishes");
+    let out = common::dfacs_with_stdin(&["rhs"], input);
     (
         out.status.code().unwrap_or(-1),
         String::from_utf8_lossy(&out.stdout).into_owned(),

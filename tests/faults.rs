@@ -219,9 +219,9 @@ fn a_run_folder_that_cannot_be_created_is_refused_before_the_run() {
     // The default scenario takes minutes; a refusal before it takes none.
     let out = dfacs(&["simulate", "--output", path(&run), "--quiet"]);
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
     assert!(
-        stderr.contains("cannot create the run folder") && stderr.contains(path(&run)),
+        stderr.contains("cannot take the run folder") && stderr.contains(path(&run)),
         "{stderr}"
     );
     assert!(started.elapsed() < Duration::from_secs(60));
@@ -230,9 +230,10 @@ fn a_run_folder_that_cannot_be_created_is_refused_before_the_run() {
 
 #[test]
 fn an_interrupt_stops_the_run_and_leaves_it_marked_incomplete() {
-    // Small RK4 steps over a long span: minutes of work, unless interrupted.
+    // Small RK4 steps over a long span: hours of work, unless interrupted
+    // (past the default step limit, raised for it).
     let text = "name = \"long\"\nspan = 1e6\noutput_interval = 10.0\n\
-                [integrator]\nmethod = \"rk4\"\nstep = 1e-3\n";
+                [integrator]\nmethod = \"rk4\"\nstep = 1e-3\n[limits]\nsteps = 1e10\n";
     let dir = tempfile::tempdir().expect("temp dir");
     let scenario = dir.path().join("long.toml");
     fs::write(&scenario, text).expect("written");

@@ -303,6 +303,26 @@ pub fn dfacs(args: &[&str]) -> std::process::Output {
         .expect("dfacs runs")
 }
 
+/// Runs the `dfacs` program with `args` and `input` on its stdin.
+pub fn dfacs_with_stdin(args: &[&str], input: &str) -> std::process::Output {
+    use std::io::Write;
+    use std::process::{Command, Stdio};
+    let mut child = Command::new(env!("CARGO_BIN_EXE_dfacs"))
+        .args(args)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("dfacs starts");
+    child
+        .stdin
+        .take()
+        .expect("stdin is piped")
+        .write_all(input.as_bytes())
+        .expect("input written");
+    child.wait_with_output().expect("dfacs finishes")
+}
+
 /// A path as the UTF-8 argument the program takes.
 pub fn path(p: &std::path::Path) -> &str {
     p.to_str().expect("UTF-8 path")

@@ -6,6 +6,7 @@
 //! `dfacs-core` and `dfacs-analysis`.
 
 pub mod closed_loop;
+pub mod input;
 pub mod linear;
 pub mod named;
 pub mod output;

@@ -10,6 +10,7 @@
 use std::fmt;
 
 use dfacs_core::blocks::{self, Kind};
+use dfacs_core::error::Num;
 use dfacs_core::model::Model;
 use dfacs_core::params::Params;
 use dfacs_core::state::{NU, NW, NX};
@@ -33,8 +34,9 @@ pub enum RequestError {
     },
     /// A NaN or infinite input.
     NonFinite { field: String },
-    /// A quaternion of zero length, whose attitude is undefined.
-    ZeroQuaternion { field: String },
+    /// A quaternion whose length the model cannot square and normalise
+    /// (zero, or outside [`QUATERNION_NORMS`]).
+    QuaternionNorm { field: String, norm: f64 },
     /// Parameters that are not physical.
     Params(String),
     /// The chosen model does not implement the whole layout.
@@ -58,9 +60,13 @@ impl fmt::Display for RequestError {
                 got,
             } => write!(f, "{field}: expected {expected} entries, got {got}"),
             RequestError::NonFinite { field } => write!(f, "{field}: not a finite number"),
-            RequestError::ZeroQuaternion { field } => {
-                write!(f, "{field}: quaternion has zero length")
-            }
+            RequestError::QuaternionNorm { field, norm } => write!(
+                f,
+                "{field}: |q| = {} is outside [{}, {}], where the model normalises it",
+                Num(*norm),
+                Num(QUATERNION_NORMS.0),
+                Num(QUATERNION_NORMS.1)
+            ),
             RequestError::Params(message) => write!(f, "params: {message}"),
             RequestError::Unsupported(message) => write!(f, "model: {message}"),
             RequestError::NonFiniteResult { output } => {
@@ -114,8 +120,28 @@ struct Response {
     jac_w: Option<Vec<Vec<f64>>>,
 }
 
-/// Evaluates one request given as JSON text and returns the response as JSON text.
-pub fn evaluate(request: &str) -> Result<String, RequestError> {
+/// Largest request read (a full request with every parameter is a few kB).
+pub const MAX_REQUEST_BYTES: u64 = 1 << 20;
+
+/// The quaternion lengths the model takes: it uses `q / |q|`, and squares
+/// `|q|` on the way, which overflows or underflows beyond these.
+pub const QUATERNION_NORMS: (f64, f64) = (1e-100, 1e100);
+
+/// How far from unit length a quaternion may be before a warning: finite
+/// differences of about 1e-8 stay well inside.
+pub const QUATERNION_WARNING: f64 = 1e-6;
+
+/// A response, and what the caller should be told beside it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Evaluation {
+    /// The response as JSON text.
+    pub json: String,
+    /// Accepted inputs worth a word (off-sphere quaternions).
+    pub warnings: Vec<String>,
+}
+
+/// Evaluates one request given as JSON text.
+pub fn evaluate(request: &str) -> Result<Evaluation, RequestError> {
     let mut de = serde_json::Deserializer::from_str(request);
     let req: Request =
         serde_path_to_error::deserialize(&mut de).map_err(|e| RequestError::Json {
@@ -134,12 +160,23 @@ pub fn evaluate(request: &str) -> Result<String, RequestError> {
     let x: [f64; NX] = fixed("x", &req.x)?;
     let u: [f64; NU] = input("u", req.u.as_ref())?;
     let w: [f64; NW] = input("w", req.w.as_ref())?;
+    let mut warnings = Vec::new();
     let quaternions = blocks::X.iter().filter(|b| b.kind == Kind::Quaternion);
     for block in quaternions {
-        if blocks::entries(&x, block).iter().all(|&q| q == 0.0) {
-            return Err(RequestError::ZeroQuaternion {
-                field: format!("x.{}", block.name),
-            });
+        let field = format!("x.{}", block.name);
+        let q = blocks::entries(&x, block);
+        // Scaled, so that the length itself cannot overflow.
+        let scale = q.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        let norm = scale * q.iter().map(|v| (v / scale).powi(2)).sum::<f64>().sqrt();
+        if !(QUATERNION_NORMS.0..=QUATERNION_NORMS.1).contains(&norm) {
+            return Err(RequestError::QuaternionNorm { field, norm });
+        }
+        if (norm - 1.0).abs() > QUATERNION_WARNING {
+            warnings.push(format!(
+                "{field}: |q| = {} is more than {} from unit length; the model uses q / |q|",
+                Num(norm),
+                Num(QUATERNION_WARNING)
+            ));
         }
     }
     let params = req
@@ -169,10 +206,11 @@ pub fn evaluate(request: &str) -> Result<String, RequestError> {
         response.jac_u = Some(rows("jac_u", &jac.u)?);
         response.jac_w = Some(rows("jac_w", &jac.w)?);
     }
-    serde_json::to_string(&response).map_err(|e| RequestError::Json {
+    let json = serde_json::to_string(&response).map_err(|e| RequestError::Json {
         path: String::new(),
         message: e.to_string(),
-    })
+    })?;
+    Ok(Evaluation { json, warnings })
 }
 
 /// An input vector, zero where the request gives nothing.

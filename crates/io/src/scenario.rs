@@ -16,11 +16,14 @@ use std::sync::OnceLock;
 
 use dfacs_analysis::control::design::LqgSpec;
 use dfacs_core::blocks::{self, Block, Kind};
+use dfacs_core::error::Num;
 use dfacs_core::inputs::{
     ConstantDisturbance, DisturbanceModel, Disturbances, Feature, FeedbackTerm, LinearFeedback,
     SolarRadiationPressure,
 };
 use dfacs_core::integrate::{Adaptive, Method};
+use dfacs_core::layout::names;
+use dfacs_core::model::Model;
 use dfacs_core::noise::HeldWhiteNoise;
 use dfacs_core::params::Params;
 use dfacs_core::rotation::{from_rotation_vector, mul};
@@ -37,12 +40,23 @@ use crate::params::{ParamsJson, ParamsOverride};
 /// The embedded default scenario, as `dfacs scenario --print-default` writes it.
 pub const TAIJI_DEFAULT_TOML: &str = include_str!("../../../scenarios/taiji-default.toml");
 
-/// Most output rows a run may ask for (the history is held in memory).
-pub const MAX_OUTPUT_ROWS: f64 = 1e7;
+/// Largest scenario file read (a scenario of every block and a full gain
+/// matrix is tens of kB).
+pub const MAX_SCENARIO_BYTES: u64 = 4 << 20;
 
-/// Most control samples of an LQG run (each is logged for the spectra,
-/// 24 bytes).
-pub const MAX_LOGGED_SAMPLES: f64 = 1e7;
+/// Most `[[disturbance]]` tables (each model is evaluated with every f).
+pub const MAX_DISTURBANCES: usize = 100;
+
+/// Most `[[control.feedback]]` tables (a full gain by block pairs needs
+/// blocks of u times blocks of x, a few hundred).
+pub const MAX_FEEDBACK_TERMS: usize = 1000;
+
+/// Bytes of a history row in memory: t and x as f64.
+const ROW_BYTES: f64 = 8.0 * (NX as f64 + 1.0);
+
+/// Bytes of a history row in files, estimated: the CSV's shortest
+/// round-trip numbers (about 23 characters with the comma) and the `.npz`.
+const ROW_FILE_BYTES: f64 = 23.0 * (NX as f64 + 1.0) + ROW_BYTES;
 
 /// How far an initial quaternion offset (`dq_*`) may be from unit length.
 pub const OFFSET_QUATERNION_TOLERANCE: f64 = 1e-9;
@@ -79,6 +93,37 @@ pub struct Scenario {
     pub disturbances: Vec<DisturbanceSpec>,
     #[serde(default)]
     pub housing: Housing,
+    #[serde(default)]
+    pub limits: Limits,
+}
+
+/// `[limits]`: bounds on a run's memory and work, checked before it
+/// starts; a scenario that needs more raises them here.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Limits {
+    /// Most output rows: the history is held in memory (352 bytes a row)
+    /// and written as CSV and `.npz` (about 1.4 kB a row).
+    pub output_rows: f64,
+    /// Most integrator steps: RK4's span / step, an adaptive run's span /
+    /// max_step and one per control sample; also the adaptive methods'
+    /// step budget over the whole run.
+    pub steps: f64,
+    /// Most control samples (span / sample period).
+    pub control_samples: f64,
+}
+
+impl Default for Limits {
+    /// Room for every shipped scenario (the closed-loop day takes 864,000
+    /// samples and about as many steps): a history of at most 352 MB, and
+    /// minutes of work at the model's speed.
+    fn default() -> Self {
+        Limits {
+            output_rows: 1e6,
+            steps: 2e7,
+            control_samples: 1e7,
+        }
+    }
 }
 
 /// Offsets of the initial state from the nominal operating point
@@ -87,6 +132,7 @@ pub struct Scenario {
 /// vector [rad] named after its small angles (`dtheta_s`, also spelt
 /// `dth_s` as in the linear model), or a unit quaternion `dq_s`, applied in
 /// the body frame after the nominal attitude (`q = q_nominal (x) dq`).
+/// Angles (rotation vectors, the OA angles) are at most pi rad.
 /// Names and sizes are checked while reading, so errors carry the line.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Initial {
@@ -428,6 +474,7 @@ pub struct Resolved {
     pub noise: Option<NoiseSpec>,
     pub disturbances: Vec<DisturbanceSpec>,
     pub housing: Housing,
+    pub limits: Limits,
     /// Settings given but not used, and similar notes for the user.
     pub notes: Vec<String>,
 }
@@ -504,31 +551,56 @@ impl Scenario {
         };
         positive(self.span).map_err(|m| bad("span", m))?;
         positive(self.output_interval).map_err(|m| bad("output_interval", m))?;
+        self.limits.check().map_err(|(f, m)| bad(&f, m))?;
         if self.output_interval > self.span {
             return Err(bad(
                 "output_interval",
                 format!(
                     "must be at most the span ({} s), got {} s",
-                    self.span, self.output_interval
+                    Num(self.span),
+                    Num(self.output_interval)
                 ),
             ));
         }
-        let rows = (self.span / self.output_interval).floor() + 2.0;
-        if rows > MAX_OUTPUT_ROWS {
+        let rows = (self.span / self.output_interval).floor() + 1.0;
+        if rows > self.limits.output_rows {
             return Err(bad(
                 "output_interval",
-                format!("gives {rows:e} output rows, more than {MAX_OUTPUT_ROWS:e}"),
+                format!(
+                    "gives {rows:.2e} output rows ({:.1} GB of history in memory, about {:.1} GB \
+                     of files), more than limits.output_rows = {}; raise it in [limits] to run it",
+                    rows * ROW_BYTES / 1e9,
+                    rows * ROW_FILE_BYTES / 1e9,
+                    Num(self.limits.output_rows)
+                ),
             ));
+        }
+        for (field, count, most) in [
+            ("disturbance", self.disturbances.len(), MAX_DISTURBANCES),
+            (
+                "control.feedback",
+                self.control.as_ref().map_or(0, |c| c.feedback.len()),
+                MAX_FEEDBACK_TERMS,
+            ),
+        ] {
+            if count > most {
+                return Err(bad(
+                    field,
+                    format!("{count} tables, more than the {most} a scenario may hold"),
+                ));
+            }
         }
         let params = self
             .params
             .apply(&Params::taiji())
             .map_err(|e| bad("params", e.to_string()))?;
         let x0 = self.initial.state(&params).map_err(|(f, m)| bad(&f, m))?;
+        self.model_is_finite(&params, &x0)
+            .map_err(|(f, m)| bad(&f, m))?;
         let mut notes = Vec::new();
         let (integrator_spec, integrator) = self
             .integrator
-            .build(&mut notes)
+            .build(&self.limits, &mut notes)
             .map_err(|(f, m)| bad(&f, m))?;
         let x_nominal = nominal(&params).to_flat();
         let law = match (&self.control, &self.controller) {
@@ -547,22 +619,12 @@ impl Scenario {
                 }
             }
             (None, Some(spec)) => {
-                // Every sample of the LQG law is logged for the spectra.
-                let samples = self.span / spec.sample_period;
-                if samples > MAX_LOGGED_SAMPLES {
-                    return Err(bad(
-                        "controller.sample_period",
-                        format!(
-                            "gives {samples:e} control samples over the span, more than the \
-                             {MAX_LOGGED_SAMPLES:e} a closed-loop run logs"
-                        ),
-                    ));
-                }
                 spec.check().map_err(|e| bad("controller", e.to_string()))?;
                 Law::Lqg(spec.clone())
             }
             (None, None) => Law::None,
         };
+        self.work_is_bounded(&law).map_err(|(f, m)| bad(&f, m))?;
         let noise = match &self.noise {
             None => None,
             Some(n) => {
@@ -581,7 +643,7 @@ impl Scenario {
                             field,
                             format!(
                                 "entry {k}: an ASD must be non-negative and finite, got {}",
-                                values[k]
+                                Num(values[k])
                             ),
                         ));
                     }
@@ -612,6 +674,7 @@ impl Scenario {
             noise: self.noise.clone(),
             disturbances: self.disturbances.clone(),
             housing: self.housing.clone(),
+            limits: self.limits.clone(),
             notes,
         };
         let run = RunInputs {
@@ -632,7 +695,7 @@ fn positive(v: f64) -> Result<(), String> {
     if v > 0.0 && v.is_finite() {
         Ok(())
     } else {
-        Err(format!("must be positive and finite, got {v}"))
+        Err(format!("must be positive and finite, got {}", Num(v)))
     }
 }
 
@@ -647,6 +710,126 @@ fn finite(field: &str, values: &[f64]) -> Result<(), FieldError> {
             format!("not a finite number ({})", values[k]),
         )),
         None => Ok(()),
+    }
+}
+
+impl Limits {
+    fn check(&self) -> Result<(), FieldError> {
+        for (name, v) in [
+            ("output_rows", self.output_rows),
+            ("steps", self.steps),
+            ("control_samples", self.control_samples),
+        ] {
+            positive(v).map_err(|m| (format!("limits.{name}"), m))?;
+        }
+        Ok(())
+    }
+}
+
+/// The first non-finite entry of `values`, by its name in `names`.
+fn non_finite<'a>(values: &[f64], names: &[&'a str]) -> Option<&'a str> {
+    values
+        .iter()
+        .position(|v| !v.is_finite())
+        .map(|i| names.get(i).copied().unwrap_or("?"))
+}
+
+impl Scenario {
+    /// The model is finite at the initial state (u = 0, w = 0); where it is
+    /// not, the override or offset that makes it so is named: the first one
+    /// whose default value gives a finite model.
+    fn model_is_finite(&self, params: &Params<f64>, x0: &[f64; NX]) -> Result<(), FieldError> {
+        let fault = |p: &Params<f64>, x: &[f64; NX]| {
+            non_finite(x, &names::X)
+                .map(|e| format!("initial state entry {e}"))
+                .or_else(|| {
+                    let f = Model::Generated.rhs(0.0, x, &[0.0; NU], &[0.0; NW], p);
+                    non_finite(&f, &names::X).map(|e| format!("f's entry d{e}/dt at t = 0"))
+                })
+        };
+        let Some(what) = fault(params, x0) else {
+            return Ok(());
+        };
+        let taiji = Params::taiji();
+        let overrides = &(self.params.0).0;
+        let culprit = (0..overrides.len())
+            .find(|&k| {
+                let mut without = self.params.clone();
+                (without.0).0.remove(k);
+                without.apply(&taiji).is_ok_and(|p| {
+                    self.initial
+                        .state(&p)
+                        .is_ok_and(|x| fault(&p, &x).is_none())
+                })
+            })
+            .map(|k| format!("params.{}", blocks::path(overrides[k].0)))
+            .or_else(|| {
+                (0..self.initial.entries.len())
+                    .find(|&k| {
+                        let mut without = self.initial.clone();
+                        without.entries.remove(k);
+                        without
+                            .state(params)
+                            .is_ok_and(|x| fault(params, &x).is_none())
+                    })
+                    .map(|k| format!("initial.{}", self.initial.entries[k].0))
+            });
+        Err((
+            culprit.unwrap_or_else(|| "params".to_owned()),
+            format!("{what} is not finite: the model is not defined there"),
+        ))
+    }
+
+    /// The run's steps and samples are within [`Limits`], estimated from
+    /// the span, the steps and the sample period before the run.
+    fn work_is_bounded(&self, law: &Law) -> Result<(), FieldError> {
+        let limits = &self.limits;
+        let period_field = if self.controller.is_some() {
+            "controller.sample_period"
+        } else {
+            "control.sample_period"
+        };
+        let samples = law.period().map_or(0.0, |p| self.span / p);
+        if samples > limits.control_samples {
+            return Err((
+                period_field.to_owned(),
+                format!(
+                    "gives {samples:.2e} control samples over the span, more than \
+                     limits.control_samples = {}; raise it in [limits] to run it",
+                    Num(limits.control_samples)
+                ),
+            ));
+        }
+        let (step_field, step) = match (self.integrator.method, self.integrator.step) {
+            (MethodName::Rk4, Some(h)) => ("integrator.step", Some(h)),
+            _ => ("integrator.max_step", self.integrator.max_step),
+        };
+        let by_step = step.map_or(0.0, |h| self.span / h);
+        let rows = (self.span / self.output_interval).floor() + 1.0;
+        // RK4 also restarts at every output time; every method at every sample.
+        let restarts = samples
+            + if step_field == "integrator.step" {
+                rows
+            } else {
+                0.0
+            };
+        let steps = by_step + restarts;
+        if steps > limits.steps {
+            let field = if by_step >= restarts {
+                step_field
+            } else {
+                period_field
+            };
+            return Err((
+                field.to_owned(),
+                format!(
+                    "gives at least {steps:.2e} integrator steps over the span, more than \
+                     limits.steps = {}; raise it in [limits] to run it",
+                    Num(limits.steps)
+                ),
+            ));
+        }
+        Ok(())
     }
 }
 
@@ -690,7 +873,8 @@ impl Initial {
                                     field,
                                     format!(
                                         "must be a unit quaternion (| |q| - 1 | <= \
-                                         {OFFSET_QUATERNION_TOLERANCE:e}), got |q| = {norm}"
+                                         {OFFSET_QUATERNION_TOLERANCE:e}), got |q| = {}",
+                                        Num(norm)
                                     ),
                                 ));
                             }
@@ -704,6 +888,30 @@ impl Initial {
                     }
                 }
             }
+            let (Offset::Add(block) | Offset::Rotation(block) | Offset::Quaternion(block)) = offset;
+            let turn = match offset {
+                Offset::Rotation(_) => Vector3::from_column_slice(values).norm(),
+                Offset::Add(b) if b.unit == "rad" => blocks::entries(&x, b)
+                    .iter()
+                    .fold(0.0, |m: f64, v| m.max(v.abs())),
+                _ => 0.0,
+            };
+            if turn > core::f64::consts::PI {
+                return Err((
+                    field,
+                    format!(
+                        "an angle of at most pi rad is admitted (a larger turn is a smaller \
+                         one, or beyond what a flexure joint turns), got {} rad",
+                        Num(turn)
+                    ),
+                ));
+            }
+            if blocks::entries(&x, block).iter().any(|v| !v.is_finite()) {
+                return Err((
+                    field,
+                    format!("gives a non-finite {}: the offset is too large", block.name),
+                ));
+            }
         }
         Ok(x)
     }
@@ -711,7 +919,11 @@ impl Initial {
 
 impl IntegratorSpec {
     /// The spec with its defaults filled in, and the driver's integrator.
-    fn build(&self, notes: &mut Vec<String>) -> Result<(IntegratorSpec, Integrator), FieldError> {
+    fn build(
+        &self,
+        limits: &Limits,
+        notes: &mut Vec<String>,
+    ) -> Result<(IntegratorSpec, Integrator), FieldError> {
         let field = |f: &str| format!("integrator.{f}");
         if self.method == MethodName::Rk4 {
             let Some(step) = self.step else {
@@ -761,8 +973,22 @@ impl IntegratorSpec {
         let mut settings = Adaptive::new(rtol, atol_blocks.flat());
         if let Some(h) = self.max_step {
             positive(h).map_err(|m| (field("max_step"), m))?;
+            if h < settings.min_step {
+                return Err((
+                    field("max_step"),
+                    format!(
+                        "must be at least the step floor {} s, got {} s",
+                        Num(settings.min_step),
+                        Num(h)
+                    ),
+                ));
+            }
             settings.max_step = h;
         }
+        // The limit is a positive finite count.
+        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+        let budget = limits.steps as u64;
+        settings.max_steps = budget;
         let method = match self.method {
             MethodName::Dop853 => Method::Dop853,
             _ => Method::DormandPrince5,
@@ -919,13 +1145,13 @@ impl DisturbanceSpec {
                 if !(*area >= 0.0 && area.is_finite()) {
                     return Err((
                         "area".into(),
-                        format!("must be non-negative and finite, got {area}"),
+                        format!("must be non-negative and finite, got {}", Num(*area)),
                     ));
                 }
                 if !(0.0..=1.0).contains(reflectivity) {
                     return Err((
                         "reflectivity".into(),
-                        format!("must be within [0, 1], got {reflectivity}"),
+                        format!("must be within [0, 1], got {}", Num(*reflectivity)),
                     ));
                 }
                 finite("centre_of_pressure", centre_of_pressure)?;

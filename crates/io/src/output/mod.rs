@@ -1,12 +1,17 @@
 //! The files of a run folder: the time history as CSV and `.npz`, and
 //! `run.json`, which traces every figure to its inputs.
 //!
-//! Every file is written to `NAME.partial` and renamed when complete, so a
-//! file under its final name is always whole. The folder holds an
-//! `INCOMPLETE` marker from the start of the run until everything is
-//! written; a run that fails (or is killed) leaves it in place, holding the
-//! reason where there is one. A failed run still writes the history up to
-//! the failure and a `run.json` whose `status` says so.
+//! A run folder belongs to one run. [`RunFolder::create`] locks it (a
+//! second run into it is refused while the first holds it), then clears a
+//! previous run's files, so that nothing of an older run is ever mixed with
+//! a new one; a folder holding files that are not a run's is refused
+//! untouched. Every file is written to a hidden partial file unique to the
+//! process and renamed when complete, so a file under its final name is
+//! always whole. The folder holds an `INCOMPLETE` marker from the start of
+//! the run until everything is written; a run that fails (or is killed)
+//! leaves it in place, holding the reason where there is one. A failed run
+//! still writes the history up to the failure and a `run.json` whose
+//! `status` says so.
 
 pub mod npz;
 mod record;
@@ -16,15 +21,17 @@ use std::fs::{self, File};
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
 
+use dfacs_core::error::Echo;
+use dfacs_core::{Classified, Kind};
 pub use record::{FileNote, ModelHash, RunRecord, Status, Work, model_hash};
 pub use table::{columns, write_csv, write_npz};
 
 /// The marker of a run folder whose files are not all written.
 pub const INCOMPLETE: &str = "INCOMPLETE";
 
-/// Writes `path` through `PATH.partial`, renamed into place once `write`
-/// has succeeded and the data is flushed: a file under its final name is
-/// always whole.
+/// Writes `path` through a partial file beside it, renamed into place
+/// once `write` has succeeded and the data is flushed: a file under its
+/// final name is always whole. Errors name the file.
 pub fn write_atomic(
     path: &Path,
     write: impl FnOnce(&mut BufWriter<File>) -> io::Result<()>,
@@ -35,38 +42,130 @@ pub fn write_atomic(
         write(&mut out)?;
         out.into_inner()
             .map_err(io::IntoInnerError::into_error)?
-            .sync_all()
+            .sync_all()?;
+        fs::rename(&partial, path)
     })();
-    match result {
-        Ok(()) => fs::rename(&partial, path),
-        Err(e) => {
-            // The partial file is useless; its absence is the clearer state.
-            let _ = fs::remove_file(&partial);
-            Err(e)
+    result.map_err(|e| {
+        // The partial file is useless; its absence is the clearer state.
+        let _ = fs::remove_file(&partial);
+        io::Error::new(e.kind(), format!("{}: {e}", path.display()))
+    })
+}
+
+/// `.NAME.PID.partial` next to `path`: hidden, and unique to this process.
+pub fn partial_path(path: &Path) -> PathBuf {
+    let mut name = std::ffi::OsString::from(".");
+    name.push(path.file_name().unwrap_or_default());
+    name.push(format!(".{}.partial", std::process::id()));
+    path.with_file_name(name)
+}
+
+/// Fails, before any work, where `path` cannot be written: its folder is
+/// missing or refuses a new file.
+pub fn check_writable(path: &Path) -> io::Result<()> {
+    let probe = partial_path(path);
+    File::create(&probe)
+        .and_then(|_| fs::remove_file(&probe))
+        .map_err(|e| io::Error::new(e.kind(), format!("{}: {e}", path.display())))
+}
+
+/// Why a run folder cannot be taken.
+#[derive(Debug)]
+pub enum FolderError {
+    /// Another run holds it.
+    InUse(PathBuf),
+    /// It holds `entry`, which is not a run's: refused untouched.
+    Foreign { dir: PathBuf, entry: String },
+    /// The file system refused.
+    Io(io::Error),
+}
+
+impl std::fmt::Display for FolderError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            FolderError::InUse(dir) => write!(
+                f,
+                "the run folder {} is in use by another run; choose another with --output",
+                dir.display()
+            ),
+            FolderError::Foreign { dir, entry } => write!(
+                f,
+                "{} holds {}, which is not a run's file: a run folder is new, empty or an \
+                 earlier run's; choose another with --output",
+                dir.display(),
+                Echo(entry)
+            ),
+            FolderError::Io(e) => write!(f, "cannot take the run folder: {e}"),
         }
     }
 }
 
-/// `NAME.partial` next to `path`.
-pub fn partial_path(path: &Path) -> PathBuf {
-    let mut name = path.file_name().unwrap_or_default().to_os_string();
-    name.push(".partial");
-    path.with_file_name(name)
+impl std::error::Error for FolderError {}
+
+impl Classified for FolderError {
+    /// Every case is the folder the user named, refused before the run.
+    fn kind(&self) -> Kind {
+        Kind::Input
+    }
 }
 
-/// A run folder in the making.
+/// A run folder in the making, locked for this run while it lives.
 pub struct RunFolder {
     dir: PathBuf,
+    /// The advisory lock on the folder itself, released with the process.
+    _lock: File,
 }
 
 impl RunFolder {
-    /// Creates `dir` (and its parents) and marks it incomplete.
-    pub fn create(dir: &Path) -> io::Result<Self> {
-        fs::create_dir_all(dir)?;
+    /// Creates `dir` (and its parents), locks it, clears an earlier run's
+    /// files from it and marks it incomplete. An earlier run's folder is
+    /// one with `run.json` or `INCOMPLETE` and no subfolder.
+    pub fn create(dir: &Path) -> Result<Self, FolderError> {
+        let at = |e: io::Error| {
+            FolderError::Io(io::Error::new(e.kind(), format!("{}: {e}", dir.display())))
+        };
+        fs::create_dir_all(dir).map_err(at)?;
+        let lock = File::open(dir).map_err(at)?;
+        lock.try_lock().map_err(|e| match e {
+            fs::TryLockError::WouldBlock => FolderError::InUse(dir.to_path_buf()),
+            fs::TryLockError::Error(e) => at(e),
+        })?;
+        let mut files = Vec::new();
+        let mut foreign = None;
+        for entry in fs::read_dir(dir).map_err(at)? {
+            let entry = entry.map_err(at)?;
+            let name = entry.file_name().to_string_lossy().into_owned();
+            if entry.file_type().map_err(at)?.is_dir() {
+                foreign.get_or_insert(name.clone());
+            }
+            files.push((name, entry.path()));
+        }
+        let earlier_run = files
+            .iter()
+            .any(|(n, _)| n == "run.json" || n == INCOMPLETE);
+        if let Some((name, _)) = files.first()
+            && !earlier_run
+        {
+            foreign.get_or_insert(name.clone());
+        }
+        if let Some(entry) = foreign {
+            return Err(FolderError::Foreign {
+                dir: dir.to_path_buf(),
+                entry,
+            });
+        }
         let folder = RunFolder {
             dir: dir.to_path_buf(),
+            _lock: lock,
         };
-        folder.mark_incomplete("run in progress, or interrupted\n")?;
+        // The marker first: a folder being cleared is already incomplete.
+        folder
+            .mark_incomplete("run in progress, or interrupted\n")
+            .map_err(FolderError::Io)?;
+        for (name, path) in files.iter().filter(|(n, _)| n != INCOMPLETE) {
+            fs::remove_file(path)
+                .map_err(|e| FolderError::Io(io::Error::new(e.kind(), format!("{name}: {e}"))))?;
+        }
         Ok(folder)
     }
 

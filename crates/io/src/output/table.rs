@@ -41,7 +41,8 @@ pub fn write_csv(path: &Path, history: &History) -> io::Result<()> {
 /// The history as `.npz`: `t` (N,) [s] and `x` (N, 43), row i the state at `t[i]`.
 pub fn write_npz(path: &Path, history: &History) -> io::Result<()> {
     let rows = history.t.len() as u64;
-    let x: Vec<f64> = history.x.iter().flatten().copied().collect();
+    // The rows as they lie in memory: no copy of the history.
+    let x = history.x.as_flattened();
     write_atomic(path, |out| {
         npz::write(
             out,
@@ -54,7 +55,7 @@ pub fn write_npz(path: &Path, history: &History) -> io::Result<()> {
                 npz::Array {
                     name: "x",
                     shape: &[rows, NX as u64],
-                    data: &x,
+                    data: x,
                 },
             ],
         )
