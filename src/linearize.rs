@@ -91,12 +91,13 @@ fn compute(args: &LinearizeArgs) -> Result<Report, Failure> {
     })?;
     let modes = modes::analyse(&lin.reduced, &modes::dofs(&params))
         .map_err(|e| Failure::failed(format!("modal analysis: {e}")))?;
-    let writers: [(&str, WriteFile<'_>); 3] = [
+    let writers: [(&str, WriteFile<'_>); 4] = [
         ("linear.json", &|p| {
             export::write_json(p, &lin, &discrete, &modes)
         }),
         ("linear.npz", &|p| export::write_npz(p, &lin, &discrete)),
         ("linear.mat", &|p| export::write_mat(p, &lin, &discrete)),
+        ("dfacs_ss.m", &export::write_dfacs_ss),
     ];
     let mut files = Vec::new();
     for (name, write) in writers {

@@ -98,13 +98,16 @@ fn writes_the_taiji_model_and_reports_it() {
 
 /// Python reads `.npz` with numpy and `.mat` with scipy.io.loadmat; every
 /// matrix must equal the JSON's bit for bit (JSON numbers are printed so
-/// that they read back to the same double), the names must decode.
+/// that they read back to the same double); the names are the JSON's
+/// element names as signal names ('.' written '_'), as numpy text and as
+/// MATLAB cell arrays; all three files carry the program version and the
+/// model's hash.
 const READ_BACK: &str = r#"
 import json, sys
 import numpy as np, scipy.io as sio
 d = sys.argv[1]
 j = json.load(open(d + "/linear.json"))
-z = np.load(d + "/linear.npz")
+z = np.load(d + "/linear.npz", allow_pickle=False)
 m = sio.loadmat(d + "/linear.mat")
 want = {
     "A": j["A"], "B": j["B"], "E": j["E"], "c": j["c"], "C": j["C"], "D": j["D"],
@@ -115,7 +118,6 @@ want = {
     "E_full": j["full"]["E"], "c_full": j["full"]["c"], "T": j["full"]["T"],
     "T_pinv": j["full"]["T_pinv"],
 }
-assert sorted(z.files) == sorted(want), sorted(z.files)
 for k, v in want.items():
     w = np.array(v, dtype=np.float64)
     assert z[k].dtype == np.float64 and z[k].shape == w.shape, (k, z[k].shape, w.shape)
@@ -126,11 +128,31 @@ for k, v in want.items():
     assert mk.shape == shape, (k, mk.shape, shape)
     assert np.array_equal(mk, w.reshape(shape)), k
 assert np.array_equal(z["C"], np.eye(len(j["states"]))) and not z["D"].any()
-names = lambda key: ["".join(map(chr, row)).rstrip() for row in m[key]]
-for key, entries in [("state", j["states"]), ("input", j["inputs"]),
-                     ("disturbance", j["disturbances"]), ("full_state", j["full"]["states"])]:
-    assert names(key + "_names") == [e["name"] for e in entries], key
-    assert names(key + "_units") == [e["unit"] for e in entries], key
+signal = lambda n: n.replace(".", "_")
+cell = lambda key: [str(e[0]) if e.size else "" for e in m[key].ravel()]
+for key, entries in [("state", j["states"]), ("output", j["outputs"]),
+                     ("input", j["inputs"]), ("disturbance", j["disturbances"]),
+                     ("full_state", j["full"]["states"])]:
+    names = [signal(e["name"]) for e in entries]
+    units = [e["unit"] for e in entries]
+    assert list(z[key + "_names"]) == names, key
+    assert list(z[key + "_units"]) == units, key
+    assert cell(key + "_names") == names, key
+    assert cell(key + "_units") == units, key
+groups = list(z["input_group_names"])
+assert cell("input_group_names") == groups
+of = z["input_group_of"]
+assert np.array_equal(m["input_group_of"].ravel(), of)
+inputs = list(z["input_names"]) + list(z["disturbance_names"])
+for g, name in enumerate(groups):
+    members = [n for n, k in zip(inputs, of) if k == g + 1]
+    assert members and all(n.startswith(name + "_") or n == name for n in members), name
+model = j["generated_model"]
+for key, value in [("program", "dfacs"), ("program_version", j["program_version"]),
+                   ("model_derive_sha256", model["derive_sha256"]),
+                   ("model_ir_sha256", model["ir_sha256"])]:
+    assert str(z[key]) == value and str(m[key][0]) == value, (key, z[key], m[key])
+assert j["program"] == "dfacs" and len(model["derive_sha256"]) == 64
 print("ok", len(want), "arrays")
 "#;
 

@@ -68,6 +68,7 @@ pub fn write_log(path: &Path, log: &ResidualLog) -> io::Result<()> {
                     data: &log.coupling,
                 },
             ],
+            &[],
         )
         .map(drop)
     })

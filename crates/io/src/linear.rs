@@ -5,9 +5,13 @@
 //! The model in all three is the reduced form with `C = I` (every state is
 //! an output) and `D = 0`; the full 43-state Jacobians and the reduction
 //! maps come along under their own names. In `.npz` vectors are 1-D and
-//! scalars 0-d; in `.mat` vectors are columns, scalars 1 x 1, and the names
-//! are character codes, one name per row padded with spaces (mat5 writes
-//! numeric classes only), so `cellstr(char(S.state_names))` gives them.
+//! scalars 0-d; in `.mat` vectors are columns, scalars 1 x 1. Names are
+//! signal names ([`signal_name`]: `F_T.1` is `F_T_1`), with their units and
+//! the inputs' groups (the blocks of u and w): numpy text arrays in `.npz`,
+//! cell arrays of char in `.mat` (written here, as mat5 writes numeric
+//! classes only), so `ss(..., 'StateName', S.state_names)` takes them
+//! (`dfacs_ss.m`, written beside the files, builds the whole model). All
+//! three carry the program's version and the generated model's hashes.
 
 use std::io::{self, Write};
 use std::path::Path;
@@ -20,7 +24,10 @@ use dfacs_analysis::linear::discrete::Discrete;
 use dfacs_analysis::linear::modes::{Behaviour, Mode};
 use dfacs_analysis::linear::{Linearization, Signal, disturbances, inputs};
 
-use crate::output::{npz, write_atomic};
+use dfacs_core::blocks::{self, signal_name};
+use dfacs_core::state::{NU, NW};
+
+use crate::output::{ModelHash, mat_text, model_hash, npz, write_atomic};
 use crate::params::ParamsJson;
 
 /// One numeric variable of the `.npz` and `.mat` files.
@@ -64,7 +71,7 @@ fn names_and_units(prefix: &str, signals: &[Signal]) -> [(String, Vec<String>); 
     [
         (
             format!("{prefix}_names"),
-            signals.iter().map(|s| s.name.clone()).collect(),
+            signals.iter().map(|s| signal_name(&s.name)).collect(),
         ),
         (
             format!("{prefix}_units"),
@@ -73,19 +80,56 @@ fn names_and_units(prefix: &str, signals: &[Signal]) -> [(String, Vec<String>); 
     ]
 }
 
-/// The name lists of the `.mat` file.
+/// The name lists of the `.mat` and `.npz` files: signal names and units
+/// of the states (and outputs, `C = I`), inputs, disturbances and the full
+/// state; the group names of the inputs (the blocks of u, then of w).
 fn name_lists(lin: &Linearization) -> Vec<(String, Vec<String>)> {
     let mut out = Vec::new();
     out.extend(names_and_units("state", &lin.reduced.states));
+    out.extend(names_and_units("output", &lin.reduced.states));
     out.extend(names_and_units("input", &inputs()));
     out.extend(names_and_units("disturbance", &disturbances()));
     out.extend(names_and_units("full_state", &lin.full.states));
+    let groups = blocks::U
+        .iter()
+        .chain(&blocks::W)
+        .map(|b| b.name.to_owned());
+    out.push(("input_group_names".to_owned(), groups.collect()));
     out
 }
 
-/// Writes `linear.npz` (C order, as numpy keeps arrays).
+/// For each entry of `[u; w]`, the 1-based index of its group in
+/// `input_group_names`.
+fn input_group_of() -> Vec<f64> {
+    let mut of = Vec::with_capacity(NU + NW);
+    for (g, b) in blocks::U.iter().chain(&blocks::W).enumerate() {
+        // Group indices are small counts, exact in f64.
+        #[allow(clippy::cast_precision_loss)]
+        of.extend(std::iter::repeat_n((g + 1) as f64, b.len));
+    }
+    of
+}
+
+/// The provenance strings of every linear file: name and value.
+fn provenance() -> Vec<(&'static str, String)> {
+    let m = model_hash();
+    vec![
+        // The suite's name; its crates share the workspace version.
+        ("program", "dfacs".to_owned()),
+        ("program_version", env!("CARGO_PKG_VERSION").to_owned()),
+        ("model_derive_sha256", m.derive_sha256.to_owned()),
+        ("model_rhs_ir_sha256", m.rhs_ir_sha256.to_owned()),
+        ("model_ir_sha256", m.ir_sha256.to_owned()),
+        ("casadi_version", m.casadi_version.to_owned()),
+        ("codegen_version", m.codegen_version.to_owned()),
+    ]
+}
+
+/// Writes `linear.npz` (C order, as numpy keeps arrays; names and
+/// provenance as numpy text).
 pub fn write_npz(path: &Path, lin: &Linearization, disc: &Discrete) -> io::Result<()> {
-    let vars = variables(lin, disc);
+    let mut vars = variables(lin, disc);
+    vars.push(("input_group_of", Data::Vector(input_group_of())));
     let flat: Vec<(Vec<u64>, Vec<f64>)> = vars
         .iter()
         .map(|(_, d)| match d {
@@ -103,26 +147,29 @@ pub fn write_npz(path: &Path, lin: &Linearization, disc: &Discrete) -> io::Resul
         .zip(&flat)
         .map(|((name, _), (shape, data))| npz::Array { name, shape, data })
         .collect();
-    write_atomic(path, |out| npz::write(out, &arrays).map(drop))
+    let lists = name_lists(lin);
+    let shapes: Vec<[u64; 1]> = lists.iter().map(|(_, l)| [l.len() as u64]).collect();
+    let provenance: Vec<(&str, [String; 1])> =
+        provenance().into_iter().map(|(k, v)| (k, [v])).collect();
+    let mut texts: Vec<npz::Text<'_>> = lists
+        .iter()
+        .zip(&shapes)
+        .map(|((name, values), shape)| npz::Text {
+            name,
+            shape,
+            values,
+        })
+        .collect();
+    texts.extend(provenance.iter().map(|(name, value)| npz::Text {
+        name,
+        shape: &[],
+        values: value,
+    }));
+    write_atomic(path, |out| npz::write(out, &arrays, &texts).map(drop))
 }
 
 fn dense(rows: usize, cols: usize, values: Values) -> Matrix {
     Matrix::Dense(DenseMatrix { rows, cols, values })
-}
-
-/// Names as a MATLAB character matrix: one per row, padded with spaces,
-/// stored as UTF-16 code units.
-fn char_matrix(names: &[String]) -> Matrix {
-    let rows: Vec<Vec<u16>> = names.iter().map(|s| s.encode_utf16().collect()).collect();
-    let width = rows.iter().map(Vec::len).max().unwrap_or(0);
-    let mut values = vec![u16::from(b' '); rows.len() * width];
-    for (i, row) in rows.iter().enumerate() {
-        for (j, &c) in row.iter().enumerate() {
-            // Column-major: entry (i, j) at i + j * rows.
-            values[i + j * rows.len()] = c;
-        }
-    }
-    dense(rows.len(), width, Values::U16(values))
 }
 
 /// Writes `linear.mat` (MATLAB level 5, column-major as MATLAB keeps arrays).
@@ -138,16 +185,33 @@ pub fn write_mat(path: &Path, lin: &Linearization, disc: &Discrete) -> io::Resul
             },
         })
         .collect();
-    arrays.extend(name_lists(lin).into_iter().map(|(name, list)| NamedArray {
-        name,
-        matrix: char_matrix(&list),
-    }));
+    arrays.push(NamedArray {
+        name: "input_group_of".to_owned(),
+        matrix: {
+            let of = input_group_of();
+            dense(of.len(), 1, Values::F64(of))
+        },
+    });
     let file = MatFile {
         header_text: "MATLAB 5.0 MAT-file, created by dfacs linearize".to_owned(),
         arrays,
     };
-    let bytes = file.write_bytes().map_err(io::Error::other)?;
+    let mut bytes = file.write_bytes().map_err(io::Error::other)?;
+    for (name, list) in name_lists(lin) {
+        bytes.extend(mat_text::cell_of_text(&name, &list));
+    }
+    for (name, value) in provenance() {
+        bytes.extend(mat_text::char_row(name, &value));
+    }
     write_atomic(path, |out| out.write_all(&bytes))
+}
+
+/// `dfacs_ss.m`: builds the MATLAB/Octave `ss` of `linear.mat`.
+pub const DFACS_SS_M: &str = include_str!("../../../matlab/dfacs_ss.m");
+
+/// Writes `dfacs_ss.m` beside the files.
+pub fn write_dfacs_ss(path: &Path) -> io::Result<()> {
+    write_atomic(path, |out| out.write_all(DFACS_SS_M.as_bytes()))
 }
 
 /// Row-major nested lists, the layout numpy and MATLAB read as a matrix.
@@ -236,6 +300,10 @@ impl From<&Mode> for JsonMode {
 #[allow(non_snake_case)]
 struct JsonFile<'a> {
     format: &'static str,
+    program: &'static str,
+    program_version: &'static str,
+    /// The generated model's provenance (as in `run.json`).
+    generated_model: ModelHash,
     model: &'static str,
     operating_point: JsonPoint<'a>,
     params: ParamsJson<'a>,
@@ -260,6 +328,9 @@ pub fn json(lin: &Linearization, disc: &Discrete, modes: &[Mode]) -> serde_json:
     let n = r.a.nrows();
     let file = JsonFile {
         format: "dfacs linear model, version 1 (docs/linear-models.md)",
+        program: "dfacs",
+        program_version: env!("CARGO_PKG_VERSION"),
+        generated_model: model_hash(),
         model: "d(dx_r)/dt = A dx_r + B du + E dw + c, y = C dx_r + D du; \
                 dx_r = T_pinv (x - x0) to first order, attitudes as body-frame \
                 small-angle errors dth = 2 vec(q0* (x) q)",

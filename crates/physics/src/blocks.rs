@@ -72,3 +72,38 @@ pub fn path(block: &Block) -> String {
         None => block.name.to_owned(),
     }
 }
+
+/// The signal name of an element name, for tools that take identifiers
+/// (python-control refuses `.`, MATLAB's variables and Simulink ports want
+/// identifiers): every character other than an ASCII letter, digit or `_`
+/// becomes `_`, so `F_T.1` is `F_T_1` and `r_M1.3` is `r_M1_3`. Element
+/// names begin with a letter, and the mapping keeps them distinct (checked
+/// over every layout name by a test).
+pub fn signal_name(name: &str) -> String {
+    name.chars()
+        .map(|c| if c.is_ascii_alphanumeric() { c } else { '_' })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::signal_name;
+    use dfacs_layout::names;
+
+    #[test]
+    fn signal_names_are_distinct_identifiers() {
+        let all: Vec<&str> = [&names::X[..], &names::U[..], &names::W[..], &names::P[..]].concat();
+        let mapped: std::collections::BTreeSet<String> =
+            all.iter().map(|n| signal_name(n)).collect();
+        assert_eq!(mapped.len(), all.len(), "the mapping merged two names");
+        for s in &mapped {
+            let first = s.chars().next();
+            assert!(first.is_some_and(|c| c.is_ascii_alphabetic()), "{s}");
+            assert!(
+                s.chars().all(|c| c.is_ascii_alphanumeric() || c == '_'),
+                "{s}"
+            );
+        }
+        assert_eq!(signal_name("F_T.1"), "F_T_1");
+    }
+}

@@ -13,6 +13,7 @@
 //! still writes the history up to the failure and a `run.json` whose
 //! `status` says so.
 
+pub(crate) mod mat_text;
 pub mod npz;
 mod record;
 mod table;

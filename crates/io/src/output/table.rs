@@ -58,6 +58,7 @@ pub fn write_npz(path: &Path, history: &History) -> io::Result<()> {
                     data: x,
                 },
             ],
+            &[],
         )
         .map(drop)
     })
