@@ -5,9 +5,7 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use dfacs_analysis::closed_loop::{ControllerRecord, analyse, excursions};
-use dfacs_analysis::control::design::{Design, design};
-use dfacs_analysis::control::lqg::Lqg;
-use dfacs_core::inputs::{ControlLaw, ZeroOrderHold};
+use dfacs_analysis::control::design::Design;
 use dfacs_core::residual::ResidualLog;
 use dfacs_core::simulate::{
     ControlInput, Outcome, Sample, SampledNoise, Simulation, gap_exits, simulate_until,
@@ -88,33 +86,15 @@ pub(crate) fn read(path: Option<&Path>) -> Result<(String, Scenario), Failure> {
 /// The ORF axes, by index.
 const AXES: [&str; 3] = ["x", "y", "z"];
 
-/// The control input the driver flies, and the design behind an LQG law.
+/// The control input the driver flies, and the design behind an LQG law;
+/// a design that fails is a scenario the linear model refuses.
 fn control_input(
     law: Law,
     resolved: &Resolved,
     origin: &str,
 ) -> Result<(ControlInput, Option<Design>), Failure> {
-    Ok(match law {
-        Law::None => (ControlInput::None, None),
-        Law::Feedback {
-            law,
-            period: Some(period),
-        } => (
-            ControlInput::Sampled(ZeroOrderHold::new(law as Box<dyn ControlLaw>, period)),
-            None,
-        ),
-        Law::Feedback { law, period: None } => (ControlInput::Continuous(law), None),
-        Law::Lqg(spec) => {
-            // A design that fails is a scenario the linear model refuses.
-            let d = design(&resolved.params, &spec)
-                .map_err(|e| Failure::input(format!("{origin}: controller: {e}")))?;
-            let law = Box::new(Lqg::new(d.clone())) as Box<dyn ControlLaw>;
-            (
-                ControlInput::Sampled(ZeroOrderHold::new(law, spec.sample_period)),
-                Some(d),
-            )
-        }
-    })
+    law.into_control(&resolved.params)
+        .map_err(|e| Failure::input(format!("{origin}: controller: {e}")))
 }
 
 /// `dfacs simulate`: runs the scenario and writes its run folder, then

@@ -14,12 +14,13 @@ use core::fmt;
 use core::ops::Range;
 use std::sync::OnceLock;
 
-use dfacs_analysis::control::design::LqgSpec;
+use dfacs_analysis::control::design::{Design, DesignError, LqgSpec, design};
+use dfacs_analysis::control::lqg::Lqg;
 use dfacs_core::blocks::{self, Block, Kind};
 use dfacs_core::error::Num;
 use dfacs_core::inputs::{
-    ConstantDisturbance, DisturbanceModel, Disturbances, Feature, FeedbackTerm, LinearFeedback,
-    SolarRadiationPressure,
+    ConstantDisturbance, ControlLaw, DisturbanceModel, Disturbances, Feature, FeedbackTerm,
+    LinearFeedback, SolarRadiationPressure, ZeroOrderHold,
 };
 use dfacs_core::integrate::{Adaptive, Method};
 use dfacs_core::layout::names;
@@ -27,7 +28,7 @@ use dfacs_core::model::Model;
 use dfacs_core::noise::HeldWhiteNoise;
 use dfacs_core::params::Params;
 use dfacs_core::rotation::{from_rotation_vector, mul};
-use dfacs_core::simulate::Integrator;
+use dfacs_core::simulate::{ControlInput, Integrator};
 use dfacs_core::state::{NU, NW, NX, nominal, quaternion};
 use nalgebra::{Vector3, Vector4};
 use serde::de::{self, Deserializer, MapAccess, Visitor};
@@ -498,6 +499,33 @@ pub enum Law {
 }
 
 impl Law {
+    /// What the driver flies, and the design behind an LQG law (designed
+    /// here on the linear model at `params`).
+    pub fn into_control(
+        self,
+        params: &Params<f64>,
+    ) -> Result<(ControlInput, Option<Design>), DesignError> {
+        Ok(match self {
+            Law::None => (ControlInput::None, None),
+            Law::Feedback {
+                law,
+                period: Some(period),
+            } => (
+                ControlInput::Sampled(ZeroOrderHold::new(law as Box<dyn ControlLaw>, period)),
+                None,
+            ),
+            Law::Feedback { law, period: None } => (ControlInput::Continuous(law), None),
+            Law::Lqg(spec) => {
+                let d = design(params, &spec)?;
+                let law = Box::new(Lqg::new(d.clone())) as Box<dyn ControlLaw>;
+                (
+                    ControlInput::Sampled(ZeroOrderHold::new(law, spec.sample_period)),
+                    Some(d),
+                )
+            }
+        })
+    }
+
     /// The sample period of a sampled law.
     pub fn period(&self) -> Option<f64> {
         match self {
