@@ -79,8 +79,18 @@ def _merge(base: dict, overrides: Mapping[str, Any]) -> dict:
     return out
 
 
+_TAIJI: Optional[Array] = None
+_ZERO_U = np.zeros(NU)
+_ZERO_W = np.zeros(NW)
+
+
 def _params(params: Optional[Params]) -> Array:
-    return (params if params is not None else Params.taiji()).flat
+    global _TAIJI
+    if params is not None:
+        return params.flat
+    if _TAIJI is None:
+        _TAIJI = Params.taiji().flat
+    return _TAIJI
 
 
 def _batch(x: npt.ArrayLike, u: Optional[npt.ArrayLike], w: Optional[npt.ArrayLike]):
@@ -112,6 +122,14 @@ def rhs(
 ) -> Array:
     """f(t, x, u, w, p): (NX,) for one state, (N, NX) for a batch of N rows
     (u and w one row for all, or one per state; zeros by default)."""
+    if isinstance(x, np.ndarray) and x.ndim == 1:
+        return _dfacs.rhs1(
+            float(t),
+            x,
+            _ZERO_U if u is None else np.asarray(u, dtype=np.float64),
+            _ZERO_W if w is None else np.asarray(w, dtype=np.float64),
+            _params(params),
+        )
     single, xs, us, ws = _batch(x, u, w)
     out = _dfacs.rhs(float(t), xs, us, ws, _params(params))
     return out[0] if single else out
@@ -143,7 +161,42 @@ def simulate(scenario: Union[str, os.PathLike]) -> dict:
     return _dfacs.simulate(text, origin)
 
 
+class LinearModel:
+    """The linear model of `dfacs linearize` (docs/linear-models.md), in
+    memory: the reduced continuous form A, B, E, c, C, D, the zero-order-hold
+    form Ad, Bd, Ed, cd at Ts, the full Jacobians, signal names and units
+    (state_names, input_names, disturbance_names, ...), the eigenvalues and
+    the model's provenance, as attributes."""
+
+    def __init__(self, fields: dict) -> None:
+        self.__dict__.update(fields)
+
+    def to_control(self, discrete: bool = False, disturbances: bool = False):
+        """A python-control StateSpace with signal names (python-control is
+        an optional dependency: pip install control). Inputs are u, or
+        [u; w] with `disturbances`; outputs are the states (C = I)."""
+        import control
+
+        inputs = list(self.input_names)
+        b, d = (self.Bd if discrete else self.B), self.D
+        if disturbances:
+            b = np.hstack([b, self.Ed if discrete else self.E])
+            d = np.hstack([d, np.zeros((d.shape[0], len(self.disturbance_names)))])
+            inputs += list(self.disturbance_names)
+        a = self.Ad if discrete else self.A
+        args = (a, b, self.C, d) + ((float(self.Ts),) if discrete else ())
+        return control.ss(*args, states=list(self.state_names), inputs=inputs,
+                          outputs=list(self.state_names))
+
+
+def linearize(params: Optional[Params] = None, t0: float = 0.0, ts: float = 0.1) -> LinearModel:
+    """The linear model at the nominal operating point at time t0, with its
+    zero-order-hold form at sample time ts."""
+    return LinearModel(_dfacs.linearize(_params(params), float(t0), float(ts)))
+
+
 __all__ = [
     "NX", "NU", "NW", "NP", "X_NAMES", "U_NAMES", "W_NAMES", "P_NAMES",
-    "Params", "signal_name", "nominal_state", "rhs", "jacobians", "simulate",
+    "Params", "LinearModel", "signal_name", "nominal_state", "rhs", "jacobians",
+    "linearize", "simulate",
 ]

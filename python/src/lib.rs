@@ -19,6 +19,8 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::sync::atomic::{AtomicBool, Ordering};
 
+use nalgebra::DMatrix;
+
 fn value_error(e: impl std::fmt::Display) -> PyErr {
     PyValueError::new_err(e.to_string())
 }
@@ -309,6 +311,104 @@ fn simulate<'py>(py: Python<'py>, text: &str, origin: &str) -> PyResult<Bound<'p
     Ok(dict)
 }
 
+/// A dense matrix as a row-major (rows, cols) numpy array.
+fn matrix<'py>(py: Python<'py>, m: &DMatrix<f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    numpy::ndarray::Array2::from_shape_vec((m.nrows(), m.ncols()), m.transpose().as_slice().to_vec())
+        .map(|a| a.into_pyarray(py))
+        .map_err(value_error)
+}
+
+/// The linear model at the nominal operating point of `p` at time `t0`
+/// (docs/linear-models.md): the reduced continuous (A, B, E, c, C, D) and
+/// zero-order-hold (Ad, Bd, Ed, cd, Ts) forms, the full Jacobians, the
+/// signal names and units, the eigenvalues and the provenance.
+#[pyfunction]
+fn linearize<'py>(
+    py: Python<'py>,
+    p: PyReadonlyArray1<'_, f64>,
+    t0: f64,
+    ts: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    use dfacs_analysis::linear::{self, OperatingPoint, discrete, modes};
+    let flat = row::<NP>("params", p.as_slice()?)?;
+    let params = Params::from_flat(&flat);
+    if !t0.is_finite() {
+        return Err(value_error(format!("t0: must be finite, got {t0}")));
+    }
+    let point = OperatingPoint::nominal(&params, t0);
+    let lin = linear::linearize(&params, &point).map_err(value_error)?;
+    let disc = discrete::zoh(&lin.reduced, ts).map_err(value_error)?;
+    let modes = modes::analyse(&lin.reduced, &modes::dofs(&params)).map_err(value_error)?;
+    let r = &lin.reduced;
+    let d = PyDict::new(py);
+    let n = r.a.nrows();
+    for (key, m) in [
+        ("A", &r.a),
+        ("B", &r.b),
+        ("E", &r.e),
+        ("Ad", &disc.a),
+        ("Bd", &disc.b),
+        ("Ed", &disc.e),
+        ("A_full", &lin.full.a),
+        ("B_full", &lin.full.b),
+        ("E_full", &lin.full.e),
+        ("T", &lin.reduction.t),
+        ("T_pinv", &lin.reduction.t_pinv),
+    ] {
+        d.set_item(key, matrix(py, m)?)?;
+    }
+    d.set_item("C", matrix(py, &DMatrix::identity(n, n))?)?;
+    d.set_item("D", matrix(py, &DMatrix::zeros(n, r.b.ncols()))?)?;
+    d.set_item("c", r.c.as_slice().to_vec().into_pyarray(py))?;
+    d.set_item("cd", disc.c.as_slice().to_vec().into_pyarray(py))?;
+    d.set_item("Ts", disc.ts)?;
+    let signals = |list: &[linear::Signal]| -> (Vec<String>, Vec<String>) {
+        (
+            list.iter().map(|s| layout_signal_name(&s.name)).collect(),
+            list.iter().map(|s| s.unit.clone()).collect(),
+        )
+    };
+    for (key, list) in [
+        ("state", r.states.clone()),
+        ("input", linear::inputs()),
+        ("disturbance", linear::disturbances()),
+        ("full_state", lin.full.states.clone()),
+    ] {
+        let (names, units) = signals(&list);
+        d.set_item(format!("{key}_names"), names)?;
+        d.set_item(format!("{key}_units"), units)?;
+    }
+    let eig: Vec<numpy::Complex64> = modes
+        .iter()
+        .map(|m| numpy::Complex64::new(m.eigenvalue.re, m.eigenvalue.im))
+        .collect();
+    d.set_item("eigenvalues", eig.into_pyarray(py))?;
+    let hash = dfacs_io::output::model_hash();
+    d.set_item("model_derive_sha256", hash.derive_sha256)?;
+    d.set_item("model_ir_sha256", hash.ir_sha256)?;
+    d.set_item("program_version", env!("CARGO_PKG_VERSION"))?;
+    Ok(d)
+}
+
+/// f at one state: x (NX,), u (NU,), w (NW,), p (NP,) -> (NX,).
+#[pyfunction]
+fn rhs1<'py>(
+    py: Python<'py>,
+    t: f64,
+    x: PyReadonlyArray1<'_, f64>,
+    u: PyReadonlyArray1<'_, f64>,
+    w: PyReadonlyArray1<'_, f64>,
+    p: PyReadonlyArray1<'_, f64>,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let x = row::<NX>("x", x.as_slice()?)?;
+    let u = row::<NU>("u", u.as_slice()?)?;
+    let w = row::<NW>("w", w.as_slice()?)?;
+    let p = row::<NP>("params", p.as_slice()?)?;
+    let mut xdot = [0.0; NX];
+    dfacs_generated::rhs(t, &x, &u, &w, &p, &mut xdot);
+    Ok(PyArray1::from_slice(py, &xdot))
+}
+
 #[pymodule]
 fn _dfacs(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sizes, m)?)?;
@@ -320,5 +420,7 @@ fn _dfacs(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(rhs, m)?)?;
     m.add_function(wrap_pyfunction!(jacobians, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(linearize, m)?)?;
+    m.add_function(wrap_pyfunction!(rhs1, m)?)?;
     Ok(())
 }

@@ -1,0 +1,148 @@
+"""The dfacs package against the independent 50-digit vectors, the dfacs
+command line, scipy's solve_ivp and its own linear model."""
+
+import json
+import os
+import pathlib
+import subprocess
+
+import numpy as np
+import pytest
+
+import dfacs
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+VECTORS = json.loads((ROOT / "tests/data/rhs-vectors.json").read_text())
+DFACS = os.environ.get("DFACS_BIN", str(ROOT / "target/release/dfacs"))
+
+
+def block_of(name):
+    return name.split(".")[0]
+
+
+def block_scaled_error(got, want, names):
+    """Largest |got - want| over the largest |want| of its block."""
+    worst = 0.0
+    for block in dict.fromkeys(block_of(n) for n in names):
+        idx = [i for i, n in enumerate(names) if block_of(n) == block]
+        scale = max(np.max(np.abs(want[idx])), 1e-300)
+        worst = max(worst, np.max(np.abs(got[idx] - want[idx])) / scale)
+    return worst
+
+
+def reorder(values, file_names, layout_names):
+    table = dict(zip(file_names, values))
+    return np.array([table[n] for n in layout_names])
+
+
+@pytest.mark.parametrize("vector", VECTORS["vectors"], ids=lambda v: v["label"])
+def test_rhs_matches_the_50_digit_vectors(vector):
+    p = dfacs.Params.taiji(vector["params"])
+    x = reorder(vector["x"], VECTORS["x_names"], dfacs.X_NAMES)
+    u = reorder(vector["u"], VECTORS["u_names"], dfacs.U_NAMES)
+    w = reorder(vector["w"], VECTORS["w_names"], dfacs.W_NAMES)
+    want = reorder(vector["xdot"], VECTORS["x_names"], dfacs.X_NAMES)
+    got = dfacs.rhs(vector["t"], x, u, w, params=p)
+    assert block_scaled_error(got, want, dfacs.X_NAMES) <= 1e-12
+
+
+def test_a_batch_equals_its_rows_bit_for_bit():
+    rng = np.random.default_rng(7)
+    x = dfacs.nominal_state()
+    xs = x + 1e-6 * rng.standard_normal((50, dfacs.NX)) * np.maximum(np.abs(x), 1.0)
+    us = 1e-5 * rng.standard_normal((50, dfacs.NU))
+    batch = dfacs.rhs(0.0, xs, us)
+    for k in range(50):
+        assert np.array_equal(batch[k], dfacs.rhs(0.0, xs[k], us[k]))
+    jx, ju, jw = dfacs.jacobians(0.0, xs, us)
+    assert jx.shape == (50, dfacs.NX, dfacs.NX) and ju.shape == (50, dfacs.NX, dfacs.NU)
+    one = dfacs.jacobians(0.0, xs[3], us[3])
+    assert np.array_equal(jx[3], one[0]) and np.array_equal(jw[3], one[2])
+
+
+@pytest.mark.skipif(not os.path.exists(DFACS), reason="needs target/release/dfacs")
+def test_values_equal_the_command_line():
+    p = dfacs.Params.taiji({"m_S": 500.0, "assemblies": [{}, {"k_p": 0.02}]})
+    x = dfacs.nominal_state(p)
+    u = np.zeros(dfacs.NU)
+    u[0] = 1e-5
+    request = {"t": 12.5, "x": x.tolist(), "u": u.tolist(), "params": p.to_dict(),
+               "jacobians": True}
+    out = subprocess.run([DFACS, "rhs"], input=json.dumps(request), capture_output=True,
+                         text=True, check=True)
+    cli = json.loads(out.stdout)
+    assert np.array_equal(np.array(cli["xdot"]), dfacs.rhs(12.5, x, u, params=p))
+    jx, ju, _ = dfacs.jacobians(12.5, x, u, params=p)
+    assert np.array_equal(np.array(cli["jac_x"]), jx)
+    assert np.array_equal(np.array(cli["jac_u"]), ju)
+
+
+@pytest.mark.skipif(not os.path.exists(DFACS), reason="needs target/release/dfacs")
+def test_bad_input_has_the_command_lines_message():
+    x = dfacs.nominal_state()[:5]
+    with pytest.raises(ValueError) as err:
+        dfacs.rhs(0.0, x)
+    out = subprocess.run([DFACS, "rhs"], input=json.dumps({"t": 0, "x": x.tolist()}),
+                         capture_output=True, text=True)
+    assert out.returncode == 2
+    assert out.stderr.strip() == f"dfacs: error: {err.value}"
+
+
+FREE_FLIGHT = """
+name = "free"
+span = 200.0
+output_interval = 50.0
+[initial]
+r_M1 = [1e-6, -2e-6, 0.5e-6]
+dtheta_s = [1e-5, 0.0, -2e-5]
+zeta1 = 1e-3
+[integrator]
+method = "dop853"
+rtol = 1e-13
+[integrator.atol]   # far below each block's size, so that rtol sets the error
+r_s = 1e-6
+v_s = 1e-12
+q_s = 1e-15
+w_s = 1e-20
+r_M1 = 1e-18
+v_M1 = 1e-21
+q_M1 = 1e-15
+w_M1 = 1e-20
+r_M2 = 1e-18
+v_M2 = 1e-21
+q_M2 = 1e-15
+w_M2 = 1e-20
+zeta1 = 1e-17
+dzeta1 = 1e-20
+zeta2 = 1e-17
+dzeta2 = 1e-20
+"""
+
+
+def test_solve_ivp_agrees_with_simulate():
+    from scipy.integrate import solve_ivp
+
+    run = dfacs.simulate(FREE_FLIGHT)
+    assert run["status"] == "complete"
+    t, x = run["t"], run["x"]
+    sol = solve_ivp(lambda t, y: dfacs.rhs(t, y), (0.0, 200.0), x[0], method="DOP853",
+                    rtol=1e-12, atol=1e-18, t_eval=t)
+    assert sol.success
+    for k in range(len(t)):
+        # quaternions: the model uses q/|q|; solve_ivp does not renormalise.
+        assert block_scaled_error(sol.y[:, k], x[k], dfacs.X_NAMES) <= 1e-9, t[k]
+
+
+def test_to_control_has_the_linear_models_poles():
+    control = pytest.importorskip("control")
+    lin = dfacs.linearize()
+    sys = lin.to_control()
+    assert list(sys.state_labels) == list(lin.state_names)
+    assert list(sys.input_labels)[:3] == ["F_T_1", "F_T_2", "F_T_3"]
+    poles = list(sys.poles())
+    largest = max(abs(lin.eigenvalues))
+    for e in lin.eigenvalues:
+        k = min(range(len(poles)), key=lambda i: abs(poles[i] - e))
+        assert abs(poles[k] - e) <= 1e-9 * largest
+        poles.pop(k)
+    assert lin.model_derive_sha256 and lin.to_control(discrete=True).dt == lin.Ts
