@@ -43,7 +43,10 @@ fn row<const N: usize>(field: &'static str, values: &[f64]) -> PyResult<[f64; N]
 }
 
 /// The rows of an (N, M) array, each checked as `row`.
-fn rows<const M: usize>(field: &'static str, a: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<[f64; M]>> {
+fn rows<const M: usize>(
+    field: &'static str,
+    a: &PyReadonlyArray2<'_, f64>,
+) -> PyResult<Vec<[f64; M]>> {
     let flat = a.as_slice()?;
     let cols = a.as_array().ncols();
     if cols != M {
@@ -90,14 +93,18 @@ fn signal_name(name: &str) -> String {
 /// JSON of `dfacs rhs`'s "params", by name; partial at every level).
 #[pyfunction]
 #[pyo3(signature = (overrides=None))]
-fn params_flat<'py>(py: Python<'py>, overrides: Option<&str>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+fn params_flat<'py>(
+    py: Python<'py>,
+    overrides: Option<&str>,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let taiji = Params::taiji();
     let params = match overrides {
         None => taiji,
         Some(text) => {
-            let o: ParamsOverride = serde_json::from_str(text)
-                .map_err(|e| value_error(format!("params: {e}")))?;
-            o.apply(&taiji).map_err(|e| value_error(format!("params: {e}")))?
+            let o: ParamsOverride =
+                serde_json::from_str(text).map_err(|e| value_error(format!("params: {e}")))?;
+            o.apply(&taiji)
+                .map_err(|e| value_error(format!("params: {e}")))?
         }
     };
     Ok(params.to_flat().to_vec().into_pyarray(py))
@@ -114,9 +121,15 @@ fn params_json(p: PyReadonlyArray1<'_, f64>) -> PyResult<String> {
 
 /// The nominal operating point of parameters `p` (docs/model.md section 8).
 #[pyfunction]
-fn nominal_state<'py>(py: Python<'py>, p: PyReadonlyArray1<'_, f64>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+fn nominal_state<'py>(
+    py: Python<'py>,
+    p: PyReadonlyArray1<'_, f64>,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let flat = row::<NP>("params", p.as_slice()?)?;
-    Ok(nominal(&Params::from_flat(&flat)).to_flat().to_vec().into_pyarray(py))
+    Ok(nominal(&Params::from_flat(&flat))
+        .to_flat()
+        .to_vec()
+        .into_pyarray(py))
 }
 
 /// f at each row: x (N, NX), u (N, NU), w (N, NW), p (NP) -> (N, NX).
@@ -129,7 +142,11 @@ fn rhs<'py>(
     w: PyReadonlyArray2<'_, f64>,
     p: PyReadonlyArray1<'_, f64>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let (xs, us, ws) = (rows::<NX>("x", &x)?, rows::<NU>("u", &u)?, rows::<NW>("w", &w)?);
+    let (xs, us, ws) = (
+        rows::<NX>("x", &x)?,
+        rows::<NU>("u", &u)?,
+        rows::<NW>("w", &w)?,
+    );
     let p = row::<NP>("params", p.as_slice()?)?;
     if us.len() != xs.len() || ws.len() != xs.len() {
         return Err(value_error("x, u and w: one row each per state"));
@@ -173,7 +190,11 @@ fn jacobians<'py>(
     w: PyReadonlyArray2<'_, f64>,
     p: PyReadonlyArray1<'_, f64>,
 ) -> PyResult<Jacobians<'py>> {
-    let (xs, us, ws) = (rows::<NX>("x", &x)?, rows::<NU>("u", &u)?, rows::<NW>("w", &w)?);
+    let (xs, us, ws) = (
+        rows::<NX>("x", &x)?,
+        rows::<NU>("u", &u)?,
+        rows::<NW>("w", &w)?,
+    );
     let p = row::<NP>("params", p.as_slice()?)?;
     if us.len() != xs.len() || ws.len() != xs.len() {
         return Err(value_error("x, u and w: one row each per state"));
@@ -194,9 +215,27 @@ fn jacobians<'py>(
                 t, &xs[k], &us[k], &ws[k], &p, &mut xdot, &mut vx, &mut vu, &mut vw,
             );
             use rhs_and_jacobians as f;
-            dense(&f::JAC_X_COLIND, &f::JAC_X_ROW, &vx, NX, &mut jx[k * NX * NX..(k + 1) * NX * NX]);
-            dense(&f::JAC_U_COLIND, &f::JAC_U_ROW, &vu, NU, &mut ju[k * NX * NU..(k + 1) * NX * NU]);
-            dense(&f::JAC_W_COLIND, &f::JAC_W_ROW, &vw, NW, &mut jw[k * NX * NW..(k + 1) * NX * NW]);
+            dense(
+                &f::JAC_X_COLIND,
+                &f::JAC_X_ROW,
+                &vx,
+                NX,
+                &mut jx[k * NX * NX..(k + 1) * NX * NX],
+            );
+            dense(
+                &f::JAC_U_COLIND,
+                &f::JAC_U_ROW,
+                &vu,
+                NU,
+                &mut ju[k * NX * NU..(k + 1) * NX * NU],
+            );
+            dense(
+                &f::JAC_W_COLIND,
+                &f::JAC_W_ROW,
+                &vw,
+                NW,
+                &mut jw[k * NX * NW..(k + 1) * NX * NW],
+            );
         }
         (jx, ju, jw)
     });
@@ -313,9 +352,12 @@ fn simulate<'py>(py: Python<'py>, text: &str, origin: &str) -> PyResult<Bound<'p
 
 /// A dense matrix as a row-major (rows, cols) numpy array.
 fn matrix<'py>(py: Python<'py>, m: &DMatrix<f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    numpy::ndarray::Array2::from_shape_vec((m.nrows(), m.ncols()), m.transpose().as_slice().to_vec())
-        .map(|a| a.into_pyarray(py))
-        .map_err(value_error)
+    numpy::ndarray::Array2::from_shape_vec(
+        (m.nrows(), m.ncols()),
+        m.transpose().as_slice().to_vec(),
+    )
+    .map(|a| a.into_pyarray(py))
+    .map_err(value_error)
 }
 
 /// The linear model at the nominal operating point of `p` at time `t0`

@@ -146,3 +146,15 @@ def test_to_control_has_the_linear_models_poles():
         assert abs(poles[k] - e) <= 1e-9 * largest
         poles.pop(k)
     assert lin.model_derive_sha256 and lin.to_control(discrete=True).dt == lin.Ts
+
+
+def test_the_readme_example_runs():
+    readme = (ROOT / "README.md").read_text()
+    section = readme.split("### The model from Python")[1]
+    example = section.split("```python\n")[1].split("```")[0]
+    cwd = os.getcwd()
+    os.chdir(ROOT)
+    try:
+        exec(compile(example, "README.md", "exec"), {})
+    finally:
+        os.chdir(cwd)
