@@ -18,9 +18,10 @@ use std::panic::{UnwindSafe, catch_unwind};
 use std::sync::OnceLock;
 
 use dfacs_core::layout::names;
+use dfacs_core::model::Model;
 use dfacs_core::params::Params;
 use dfacs_core::state::nominal;
-use dfacs_generated::{NP, NU, NW, NX, jac_u, jac_w, jac_x, rhs_and_jacobians as fused};
+use dfacs_generated::{NP, NU, NW, NX, rhs_and_jacobians as fused};
 
 /// What a call did.
 #[repr(C)]
@@ -223,17 +224,6 @@ pub unsafe extern "C" fn dfacs_rhs(
     })
 }
 
-/// Scatters compressed-column `values` into the row-major dense `out`
-/// (`out[i * cols + j]` = entry (i, j)).
-fn dense(colind: &[usize], row: &[usize], values: &[f64], cols: usize, out: &mut [f64]) {
-    out.fill(0.0);
-    for j in 0..cols {
-        for k in colind[j]..colind[j + 1] {
-            out[row[k] * cols + j] = values[k];
-        }
-    }
-}
-
 /// The exact Jacobians df/dx (NX x NX), df/du (NX x NU), df/dw (NX x NW),
 /// dense and row-major: `jac_x[i * NX + j]` is df_i/dx_j.
 ///
@@ -262,33 +252,14 @@ pub unsafe extern "C" fn dfacs_jacobians(
         ) else {
             return DfacsStatus::NullPointer;
         };
-        let mut vx = [0.0; jac_x::JAC_X_NNZ];
-        let mut vu = [0.0; jac_u::JAC_U_NNZ];
-        let mut vw = [0.0; jac_w::JAC_W_NNZ];
-        jac_x::jac_x(t, x, u, w, p, &mut vx);
-        jac_u::jac_u(t, x, u, w, p, &mut vu);
-        jac_w::jac_w(t, x, u, w, p, &mut vw);
-        dense(
-            &jac_x::JAC_X_COLIND,
-            &jac_x::JAC_X_ROW,
-            &vx,
-            NX,
-            jx.as_flattened_mut(),
-        );
-        dense(
-            &jac_u::JAC_U_COLIND,
-            &jac_u::JAC_U_ROW,
-            &vu,
-            NU,
-            ju.as_flattened_mut(),
-        );
-        dense(
-            &jac_w::JAC_W_COLIND,
-            &jac_w::JAC_W_ROW,
-            &vw,
-            NW,
-            jw.as_flattened_mut(),
-        );
+        // Row-major: the transpose's column-major storage.
+        let jac = Model::Generated.jacobians(t, x, u, w, &Params::from_flat(p));
+        jx.as_flattened_mut()
+            .copy_from_slice(jac.x.transpose().as_slice());
+        ju.as_flattened_mut()
+            .copy_from_slice(jac.u.transpose().as_slice());
+        jw.as_flattened_mut()
+            .copy_from_slice(jac.w.transpose().as_slice());
         DfacsStatus::Ok
     })
 }
