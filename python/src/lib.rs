@@ -5,11 +5,12 @@
 
 use dfacs_core::blocks::signal_name as layout_signal_name;
 use dfacs_core::layout::names;
+use dfacs_core::model::Model;
 use dfacs_core::params::Params;
 use dfacs_core::simulate::{SampledNoise, Simulation, simulate_until};
 use dfacs_core::state::{NU, NW, NX, nominal};
 use dfacs_core::{Classified, Kind};
-use dfacs_generated::{NP, jac_u, jac_w, jac_x, rhs_and_jacobians};
+use dfacs_generated::NP;
 use dfacs_io::params::{ParamsJson, ParamsOverride};
 use dfacs_io::rhs_json::RequestError;
 use dfacs_io::scenario::Scenario;
@@ -132,6 +133,28 @@ fn nominal_state<'py>(
         .into_pyarray(py))
 }
 
+/// The rows of a batch call, checked: x (N, NX), u (N, NU), w (N, NW)
+/// with one row each per state, and p (NP).
+type Batch = (Vec<[f64; NX]>, Vec<[f64; NU]>, Vec<[f64; NW]>, [f64; NP]);
+
+fn batch(
+    x: &PyReadonlyArray2<'_, f64>,
+    u: &PyReadonlyArray2<'_, f64>,
+    w: &PyReadonlyArray2<'_, f64>,
+    p: &PyReadonlyArray1<'_, f64>,
+) -> PyResult<Batch> {
+    let (xs, us, ws) = (
+        rows::<NX>("x", x)?,
+        rows::<NU>("u", u)?,
+        rows::<NW>("w", w)?,
+    );
+    let p = row::<NP>("params", p.as_slice()?)?;
+    if us.len() != xs.len() || ws.len() != xs.len() {
+        return Err(value_error("x, u and w: one row each per state"));
+    }
+    Ok((xs, us, ws, p))
+}
+
 /// f at each row: x (N, NX), u (N, NU), w (N, NW), p (NP) -> (N, NX).
 #[pyfunction]
 fn rhs<'py>(
@@ -142,15 +165,7 @@ fn rhs<'py>(
     w: PyReadonlyArray2<'_, f64>,
     p: PyReadonlyArray1<'_, f64>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let (xs, us, ws) = (
-        rows::<NX>("x", &x)?,
-        rows::<NU>("u", &u)?,
-        rows::<NW>("w", &w)?,
-    );
-    let p = row::<NP>("params", p.as_slice()?)?;
-    if us.len() != xs.len() || ws.len() != xs.len() {
-        return Err(value_error("x, u and w: one row each per state"));
-    }
+    let (xs, us, ws, p) = batch(&x, &u, &w, &p)?;
     let out = py.detach(|| {
         let mut out = vec![0.0; xs.len() * NX];
         for (k, chunk) in out.chunks_exact_mut(NX).enumerate() {
@@ -163,15 +178,6 @@ fn rhs<'py>(
     numpy::ndarray::Array2::from_shape_vec((xs.len(), NX), out)
         .map(|a| a.into_pyarray(py))
         .map_err(value_error)
-}
-
-/// Scatters compressed-column values into a dense row-major (rows, cols).
-fn dense(colind: &[usize], row: &[usize], values: &[f64], cols: usize, out: &mut [f64]) {
-    for j in 0..cols {
-        for k in colind[j]..colind[j + 1] {
-            out[row[k] * cols + j] = values[k];
-        }
-    }
 }
 
 type Jacobians<'py> = (
@@ -190,15 +196,7 @@ fn jacobians<'py>(
     w: PyReadonlyArray2<'_, f64>,
     p: PyReadonlyArray1<'_, f64>,
 ) -> PyResult<Jacobians<'py>> {
-    let (xs, us, ws) = (
-        rows::<NX>("x", &x)?,
-        rows::<NU>("u", &u)?,
-        rows::<NW>("w", &w)?,
-    );
-    let p = row::<NP>("params", p.as_slice()?)?;
-    if us.len() != xs.len() || ws.len() != xs.len() {
-        return Err(value_error("x, u and w: one row each per state"));
-    }
+    let (xs, us, ws, p) = batch(&x, &u, &w, &p)?;
     let n = xs.len();
     let (jx, ju, jw) = py.detach(|| {
         let (mut jx, mut ju, mut jw) = (
@@ -206,36 +204,13 @@ fn jacobians<'py>(
             vec![0.0; n * NX * NU],
             vec![0.0; n * NX * NW],
         );
-        let mut xdot = [0.0; NX];
-        let mut vx = [0.0; jac_x::JAC_X_NNZ];
-        let mut vu = [0.0; jac_u::JAC_U_NNZ];
-        let mut vw = [0.0; jac_w::JAC_W_NNZ];
+        let params = Params::from_flat(&p);
         for k in 0..n {
-            rhs_and_jacobians::rhs_and_jacobians(
-                t, &xs[k], &us[k], &ws[k], &p, &mut xdot, &mut vx, &mut vu, &mut vw,
-            );
-            use rhs_and_jacobians as f;
-            dense(
-                &f::JAC_X_COLIND,
-                &f::JAC_X_ROW,
-                &vx,
-                NX,
-                &mut jx[k * NX * NX..(k + 1) * NX * NX],
-            );
-            dense(
-                &f::JAC_U_COLIND,
-                &f::JAC_U_ROW,
-                &vu,
-                NU,
-                &mut ju[k * NX * NU..(k + 1) * NX * NU],
-            );
-            dense(
-                &f::JAC_W_COLIND,
-                &f::JAC_W_ROW,
-                &vw,
-                NW,
-                &mut jw[k * NX * NW..(k + 1) * NX * NW],
-            );
+            let jac = Model::Generated.jacobians(t, &xs[k], &us[k], &ws[k], &params);
+            // Row-major: the transpose's column-major storage.
+            jx[k * NX * NX..(k + 1) * NX * NX].copy_from_slice(jac.x.transpose().as_slice());
+            ju[k * NX * NU..(k + 1) * NX * NU].copy_from_slice(jac.u.transpose().as_slice());
+            jw[k * NX * NW..(k + 1) * NX * NW].copy_from_slice(jac.w.transpose().as_slice());
         }
         (jx, ju, jw)
     });
