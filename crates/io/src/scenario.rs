@@ -590,7 +590,7 @@ impl Scenario {
                 ),
             ));
         }
-        let rows = (self.span / self.output_interval).floor() + 1.0;
+        let rows = self.rows();
         if rows > self.limits.output_rows {
             return Err(bad(
                 "output_interval",
@@ -763,6 +763,13 @@ fn non_finite<'a>(values: &[f64], names: &[&'a str]) -> Option<&'a str> {
 }
 
 impl Scenario {
+    /// The output rows the run asks for, estimated before any is made:
+    /// one per interval from t = 0 (the span's end is one of them or one
+    /// more).
+    fn rows(&self) -> f64 {
+        (self.span / self.output_interval).floor() + 1.0
+    }
+
     /// The model is finite at the initial state (u = 0, w = 0); where it is
     /// not, the override or offset that makes it so is named: the first one
     /// whose default value gives a finite model.
@@ -833,7 +840,7 @@ impl Scenario {
             _ => ("integrator.max_step", self.integrator.max_step),
         };
         let by_step = step.map_or(0.0, |h| self.span / h);
-        let rows = (self.span / self.output_interval).floor() + 1.0;
+        let rows = self.rows();
         // RK4 also restarts at every output time; every method at every sample.
         let restarts = samples
             + if step_field == "integrator.step" {
