@@ -45,7 +45,7 @@ pub struct ScenarioArgs {
     #[arg(long)]
     pub print_default: bool,
     /// Check a scenario as `simulate` would, without running it: exit 0
-    /// and its size (rows, steps, samples) or exit 2 and the field.
+    /// and its size (output rows, control samples) or exit 2 and the field.
     #[arg(long, value_name = "SCENARIO")]
     pub check: Option<PathBuf>,
 }
