@@ -165,6 +165,7 @@ fn the_closed_loop_day_stays_in_the_gaps_and_within_the_noise_budget() {
             disturbances: &inputs.disturbances,
             noise: Some(&mut noise as &mut dyn SampledNoise),
             on_sample: Some(&mut record),
+            record_inputs: false,
         },
         &mut |_| {},
     );
@@ -231,6 +232,7 @@ fn nonlinear_response(d: &Design, w: [f64; NW], span: f64) -> Vec<[f64; NX]> {
             disturbances: &disturbances,
             noise: None,
             on_sample: None,
+            record_inputs: false,
         },
         &mut |_| {},
     );

@@ -70,6 +70,7 @@ fn run(
             disturbances,
             noise: None,
             on_sample: None,
+            record_inputs: false,
         },
         &mut |_| {},
     )

@@ -236,6 +236,7 @@ fn every_requested_row_is_written_at_its_time_for_every_integrator() {
                     disturbances: &free,
                     noise: None,
                     on_sample: None,
+                    record_inputs: false,
                 };
                 let outcome = simulate(sim, &mut |_| {});
                 assert!(outcome.error.is_none(), "{:?}", outcome.error);

@@ -177,7 +177,11 @@ impl ControlLaw for Recorder {
     }
 }
 
-fn sampled_run(integrator: Integrator) -> (Vec<(f64, [f64; NX])>, dfacs_core::simulate::Outcome) {
+fn sampled_run(
+    integrator: Integrator,
+    disturbances: &Disturbances,
+    record_inputs: bool,
+) -> (Vec<(f64, [f64; NX])>, dfacs_core::simulate::Outcome) {
     let params = Params::taiji();
     let calls = Rc::new(RefCell::new(Vec::new()));
     let sim = Simulation {
@@ -188,9 +192,10 @@ fn sampled_run(integrator: Integrator) -> (Vec<(f64, [f64; NX])>, dfacs_core::si
         output_interval: 0.25,
         integrator,
         control: ControlInput::Sampled(ZeroOrderHold::new(Box::new(Recorder(calls.clone())), 0.1)),
-        disturbances: &Disturbances::default(),
+        disturbances,
         noise: None,
         on_sample: None,
+        record_inputs,
     };
     let outcome = simulate(sim, &mut |_| {});
     assert!(outcome.error.is_none(), "{:?}", outcome.error);
@@ -198,14 +203,17 @@ fn sampled_run(integrator: Integrator) -> (Vec<(f64, [f64; NX])>, dfacs_core::si
     (calls, outcome)
 }
 
-#[test]
-fn a_zero_order_hold_samples_only_at_its_instants() {
-    let adaptive = Integrator::Adaptive {
+fn dopri5() -> Integrator {
+    Integrator::Adaptive {
         method: Method::DormandPrince5,
         settings: Box::new(Adaptive::new(1e-10, [1e-15; NX])),
-    };
-    for integrator in [Integrator::Rk4 { step: 0.03 }, adaptive] {
-        let (calls, outcome) = sampled_run(integrator);
+    }
+}
+
+#[test]
+fn a_zero_order_hold_samples_only_at_its_instants() {
+    for integrator in [Integrator::Rk4 { step: 0.03 }, dopri5()] {
+        let (calls, outcome) = sampled_run(integrator, &Disturbances::default(), false);
         // Exactly the instants k T, k = 0..9, never an integrator stage.
         let times: Vec<f64> = calls.iter().map(|(t, _)| *t).collect();
         let expected: Vec<f64> = (0..10).map(|k| f64::from(k) * 0.1).collect();
@@ -217,6 +225,44 @@ fn a_zero_order_hold_samples_only_at_its_instants() {
         assert_eq!(history.t, [0.0, 0.25, 0.5, 0.75, 1.0]);
         assert_eq!(calls[5].1, history.x[2]);
         assert_eq!(calls[0].1, history.x[0]);
+    }
+}
+
+#[test]
+fn recorded_inputs_are_the_held_command_and_the_disturbance_at_each_row() {
+    let params = Params::taiji();
+    let srp = || {
+        Disturbances(vec![Box::new(SolarRadiationPressure {
+            area: 5.0,
+            reflectivity: 0.3,
+            centre_of_pressure: [0.01, -0.02, 0.5],
+        })])
+    };
+    for integrator in [Integrator::Rk4 { step: 0.03 }, dopri5()] {
+        let (_, plain) = sampled_run(integrator.clone(), &srp(), false);
+        let (calls, outcome) = sampled_run(integrator, &srp(), true);
+        let h = &outcome.history;
+        // Recording changes nothing else.
+        assert_eq!((&h.t, &h.x), (&plain.history.t, &plain.history.x));
+        assert!(plain.history.u.is_empty() && plain.history.w.is_empty());
+        assert_eq!((h.u.len(), h.w.len()), (h.t.len(), h.t.len()));
+        // The k-th sample commands 1e-5 (k + 1) N; a row holds the latest
+        // sample at or before it (0.5 is sample 5, 1.0 ends the span).
+        let held: Vec<f64> = h.u.iter().map(|u| Control::from_flat(u).f_t[0]).collect();
+        let sample = [0, 2, 5, 7, 9];
+        for (k, (&u, &s)) in held.iter().zip(&sample).enumerate() {
+            assert_eq!(u, 1e-5 * f64::from(s + 1), "row {k}");
+        }
+        // The sample at a row's instant read that row's state.
+        assert_eq!(calls[5].1, h.x[2]);
+        for k in 0..h.t.len() {
+            assert_eq!(
+                h.w[k],
+                srp().disturbance(h.t[k], &h.x[k], &params),
+                "row {k}"
+            );
+            assert_ne!(h.w[k], [0.0; NW]);
+        }
     }
 }
 
@@ -234,6 +280,7 @@ fn a_continuous_law_is_evaluated_in_every_stage() {
         disturbances: &Disturbances::default(),
         noise: None,
         on_sample: None,
+        record_inputs: false,
     };
     let outcome = simulate(sim, &mut |_| {});
     assert_eq!(calls.borrow().len() as u64, outcome.stats.rhs_evaluations);
@@ -348,6 +395,7 @@ fn a_free_test_mass_follows_the_acceleration_of_f() {
             disturbances: &Disturbances::default(),
             noise: None,
             on_sample: None,
+            record_inputs: false,
         };
         let outcome = simulate(sim, &mut |_| {});
         assert!(outcome.error.is_none());

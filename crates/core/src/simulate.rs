@@ -76,19 +76,40 @@ pub struct Simulation<'a> {
     pub noise: Option<&'a mut dyn SampledNoise>,
     /// Called at every control sample.
     pub on_sample: Option<&'a mut dyn FnMut(&Sample<'_>)>,
+    /// Whether the history also records u and w at the output times.
+    pub record_inputs: bool,
 }
 
-/// The state at the output times.
+/// The state at the output times, and, where asked, the inputs there.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct History {
     pub t: Vec<f64>,
     pub x: Vec<[f64; NX]>,
+    /// u at each row as the plant sees it (held command and noise): the
+    /// value applied from that time on, so a row at a control sample has
+    /// the new sample's. Empty unless [`Simulation::record_inputs`].
+    pub u: Vec<[f64; NU]>,
+    /// w at each row (disturbance models and held noise), as `u`.
+    pub w: Vec<[f64; NW]>,
 }
 
 impl History {
     fn push(&mut self, t: f64, x: &[f64; NX]) {
         self.t.push(t);
         self.x.push(*x);
+    }
+
+    /// Records the inputs of the rows from `u.len()` on that lie before
+    /// `before` (all of them when `None`).
+    fn record_inputs(&mut self, inputs: &mut DriverInputs<'_>, before: Option<f64>) {
+        while let (Some(&t), Some(x)) = (self.t.get(self.u.len()), self.x.get(self.u.len())) {
+            if before.is_some_and(|b| t >= b) {
+                break;
+            }
+            let (u, w) = inputs.at(t, x);
+            self.u.push(u);
+            self.w.push(w);
+        }
     }
 }
 
@@ -265,12 +286,16 @@ pub fn simulate_until(
         disturbances,
         mut noise,
         mut on_sample,
+        record_inputs,
     } = sim;
     let outputs = output_times(span, output_interval);
     // Every row is known before the run: the history never regrows.
+    let inputs_rows = if record_inputs { outputs.len() } else { 0 };
     let mut history = History {
         t: Vec::with_capacity(outputs.len()),
         x: Vec::with_capacity(outputs.len()),
+        u: Vec::with_capacity(inputs_rows),
+        w: Vec::with_capacity(inputs_rows),
     };
     let mut stats = Stats::default();
     let mut samples = 0;
@@ -363,6 +388,9 @@ pub fn simulate_until(
             Ok(r) => r,
             Err(stopped) => {
                 add(&mut stats, stopped.stats);
+                if record_inputs {
+                    history.record_inputs(&mut plant.inputs, None);
+                }
                 return Outcome {
                     history,
                     stats,
@@ -383,10 +411,19 @@ pub fn simulate_until(
         });
         t = end;
         x = x_end;
-        if sample_at == Some(end) {
+        // Rows before a sample instant had the held inputs; rows at it get
+        // the new sample's.
+        let resampled = sample_at == Some(end);
+        if record_inputs {
+            history.record_inputs(&mut plant.inputs, resampled.then_some(end - tol));
+        }
+        if resampled {
             plant.inputs.sample(t, &x, &mut noise, &mut on_sample);
             samples += 1;
             next_sample += 1;
+        }
+        if record_inputs {
+            history.record_inputs(&mut plant.inputs, None);
         }
         progress(t);
     }
