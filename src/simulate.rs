@@ -8,13 +8,14 @@ use dfacs_analysis::closed_loop::{ControllerRecord, analyse, excursions};
 use dfacs_analysis::control::design::Design;
 use dfacs_core::residual::ResidualLog;
 use dfacs_core::simulate::{
-    ControlInput, Outcome, Sample, SampledNoise, Simulation, gap_exits, simulate_until,
+    ControlInput, Outcome, Sample, SampledNoise, Simulation, simulate_until,
 };
 use dfacs_core::state::State;
 use dfacs_core::{Classified, Kind};
+use dfacs_io::AXES;
 use dfacs_io::closed_loop::{write_controller, write_log, write_spectra};
 use dfacs_io::input;
-use dfacs_io::output::{self, FileNote, RunFolder, RunRecord, Status, Work};
+use dfacs_io::output::{self, FileNote, RunFolder, RunRecord, Status, Work, run_warnings};
 use dfacs_io::plots;
 use dfacs_io::scenario::{
     DisturbanceSpec, Law, MAX_SCENARIO_BYTES, Resolved, Scenario, TAIJI_DEFAULT_TOML,
@@ -83,9 +84,6 @@ pub(crate) fn read(path: Option<&Path>) -> Result<(String, Scenario), Failure> {
     Ok((origin, scenario))
 }
 
-/// The ORF axes, by index.
-const AXES: [&str; 3] = ["x", "y", "z"];
-
 /// The control input the driver flies, and the design behind an LQG law;
 /// a design that fails is a scenario the linear model refuses.
 fn control_input(
@@ -134,6 +132,7 @@ pub fn run(args: &SimulateArgs) -> Result<(), Failure> {
         on_sample: design
             .is_some()
             .then_some(&mut log_sample as &mut dyn FnMut(&Sample<'_>)),
+        record_inputs: false,
     };
     let started = Instant::now();
     let bar = Progress::new(&resolved.name, args.quiet);
@@ -149,19 +148,7 @@ pub fn run(args: &SimulateArgs) -> Result<(), Failure> {
     bar.finish();
     let wall = started.elapsed();
 
-    let mut warnings: Vec<String> = resolved.notes.clone();
-    for exit in gap_exits(&outcome.history, &resolved.housing.gap) {
-        warnings.push(format!(
-            "TM{} left its housing gap along {} by t = {} s, the first output beyond it \
-             (offset {:.3e} m, gap {:.1e} m): the model has no contact, so its later \
-             states are not physical",
-            exit.tm + 1,
-            AXES[exit.axis],
-            exit.t,
-            exit.offset,
-            resolved.housing.gap[exit.axis],
-        ));
-    }
+    let warnings = run_warnings(&resolved, &outcome.history);
     let status = match &outcome.error {
         None => Status::Complete,
         Some(e) if e.kind() == Kind::Interrupted => Status::Interrupted(e.to_string()),

@@ -15,3 +15,6 @@ pub mod plots;
 pub mod rhs_json;
 pub mod scenario;
 pub mod validation;
+
+/// The names of a frame's three axes, by index.
+pub const AXES: [&str; 3] = ["x", "y", "z"];

@@ -562,6 +562,27 @@ impl Scenario {
         })
     }
 
+    /// Reads a scenario from JSON text with the TOML file's tables and keys
+    /// (what a Python dict serialises to); `origin` names it in errors,
+    /// which name the field but no position in the text.
+    pub fn from_json(text: &str, origin: &str) -> Result<Self, ScenarioError> {
+        let fail = |path: String, e: serde_json::Error| {
+            let message = e.to_string();
+            let at = format!(" at line {} column {}", e.line(), e.column());
+            ScenarioError {
+                origin: origin.to_owned(),
+                position: None,
+                field: if path == "." { String::new() } else { path },
+                message: message.strip_suffix(&at).unwrap_or(&message).to_owned(),
+            }
+        };
+        let mut de = serde_json::Deserializer::from_str(text);
+        let scenario = serde_path_to_error::deserialize(&mut de)
+            .map_err(|e| fail(e.path().to_string(), e.into_inner()))?;
+        de.end().map_err(|e| fail(String::new(), e))?;
+        Ok(scenario)
+    }
+
     /// The embedded default: the Taiji default with drag-free control and
     /// solar radiation pressure (see the file for why).
     pub fn taiji_default() -> Result<Self, ScenarioError> {
@@ -686,7 +707,7 @@ impl Scenario {
                     .map_err(|(f, m)| bad(&format!("disturbance[{i}].{f}"), m))?,
             );
         }
-        for (axis, g) in ["x", "y", "z"].iter().zip(self.housing.gap) {
+        for (axis, g) in crate::AXES.iter().zip(self.housing.gap) {
             positive(g).map_err(|m| bad(&format!("housing.gap.{axis}"), m))?;
         }
         let resolved = Resolved {
@@ -1197,5 +1218,47 @@ impl DisturbanceSpec {
                 }))
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The TOML of `text` as JSON, as a Python dict of it serialises.
+    fn as_json(text: &str) -> String {
+        let value: toml::Value = toml::from_str(text).expect("TOML");
+        serde_json::to_string(&value).expect("JSON")
+    }
+
+    #[test]
+    fn json_reads_as_the_toml_it_came_from() {
+        let closed_loop = include_str!("../../../scenarios/taiji-closed-loop.toml");
+        for text in [TAIJI_DEFAULT_TOML, closed_loop] {
+            let toml = Scenario::parse(text, "toml").expect("parses");
+            assert_eq!(Scenario::from_json(&as_json(text), "json"), Ok(toml));
+        }
+    }
+
+    #[test]
+    fn json_errors_name_the_field_as_toml_does() {
+        let text = "span = 10.0\n[initial]\nzeta1 = \"a\"\n";
+        let toml = Scenario::parse(text, "s").expect_err("a string angle");
+        let json = Scenario::from_json(&as_json(text), "s").expect_err("a string angle");
+        assert_eq!(
+            (json.field.as_str(), json.position),
+            ("initial.zeta1", None)
+        );
+        assert_eq!(json.field, toml.field);
+        let unknown = Scenario::from_json(r#"{"spam": 1}"#, "d").expect_err("unknown");
+        assert!(
+            unknown
+                .to_string()
+                .starts_with("d: spam: unknown field `spam`"),
+            "{unknown}"
+        );
+        let two = format!("{} {{}}", as_json(TAIJI_DEFAULT_TOML));
+        let trailing = Scenario::from_json(&two, "d").expect_err("two objects");
+        assert_eq!(trailing.to_string(), "d: trailing characters");
     }
 }

@@ -7,7 +7,10 @@ use std::path::Path;
 
 use serde::Serialize;
 
+use dfacs_core::simulate::{History, gap_exits};
+
 use super::write_atomic;
+use crate::AXES;
 use crate::scenario::Resolved;
 
 /// Which model produced the run: the generated layout's provenance.
@@ -69,6 +72,25 @@ pub struct FileNote {
     pub holds: String,
 }
 
+/// The warnings of a run: the scenario's notes, then each test mass that
+/// left its housing gap.
+pub fn run_warnings(resolved: &Resolved, history: &History) -> Vec<String> {
+    let mut warnings = resolved.notes.clone();
+    for exit in gap_exits(history, &resolved.housing.gap) {
+        warnings.push(format!(
+            "TM{} left its housing gap along {} by t = {} s, the first output beyond it \
+             (offset {:.3e} m, gap {:.1e} m): the model has no contact, so its later \
+             states are not physical",
+            exit.tm + 1,
+            AXES[exit.axis],
+            exit.t,
+            exit.offset,
+            resolved.housing.gap[exit.axis],
+        ));
+    }
+    warnings
+}
+
 /// Everything `run.json` holds.
 #[derive(Serialize)]
 pub struct RunRecord<'a> {
@@ -81,7 +103,9 @@ pub struct RunRecord<'a> {
     pub scenario: &'a Resolved,
     pub work: Work,
     pub warnings: &'a [String],
-    /// Each file of the folder and what it holds.
+    /// Each file of the folder and what it holds (none for a run kept in
+    /// memory).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
     pub files: Vec<FileNote>,
     /// Names and units of the history's columns (CSV header; `t` and the
     /// columns of `x` in the `.npz`).

@@ -107,8 +107,6 @@ fn components(labels: &[&str; 3], rows: &[Vector3<f64>]) -> Vec<Series> {
         .collect()
 }
 
-const XYZ: [&str; 3] = ["x", "y", "z"];
-
 fn panel(title: &'static str, symbol: &str, unit: Unit, series: Vec<Series>) -> Panel {
     Panel {
         title,
@@ -141,25 +139,25 @@ fn figures(history: &History, params: &Params<f64>) -> Vec<Figure> {
                 "virtual centre position",
                 "r_O",
                 au,
-                components(&XYZ, &track.r_o),
+                components(&crate::AXES, &track.r_o),
             ),
             panel(
                 "virtual centre velocity",
                 "v_O",
                 Unit::Si("m/s"),
-                components(&XYZ, &track.v_o),
+                components(&crate::AXES, &track.v_o),
             ),
             panel(
                 "spacecraft from the centre",
                 "r_S - r_O",
                 Unit::Si("m"),
-                components(&XYZ, &track.r_so),
+                components(&crate::AXES, &track.r_so),
             ),
             panel(
                 "spacecraft velocity from the centre's",
                 "v_S - v_O",
                 Unit::Si("m/s"),
-                components(&XYZ, &track.v_so),
+                components(&crate::AXES, &track.v_so),
             ),
             panel(
                 "spacecraft attitude",
@@ -171,7 +169,7 @@ fn figures(history: &History, params: &Params<f64>) -> Vec<Figure> {
                 "spacecraft rate (SRF)",
                 "w_SI",
                 Unit::Si("rad/s"),
-                components(&XYZ, &track.w_si),
+                components(&crate::AXES, &track.w_si),
             ),
         ],
     };
@@ -187,20 +185,23 @@ fn figures(history: &History, params: &Params<f64>) -> Vec<Figure> {
                 "position from nominal (FRF)",
                 "r_s - r_s,nominal",
                 Unit::Si("m"),
-                components(&XYZ, &pick(&|x| vector(x.r_s) - vector(nominal.r_s))),
+                components(
+                    &crate::AXES,
+                    &pick(&|x| vector(x.r_s) - vector(nominal.r_s)),
+                ),
             ),
             panel(
                 "velocity (FRF)",
                 "v_s",
                 Unit::Si("m/s"),
-                components(&XYZ, &pick(&|x| vector(x.v_s))),
+                components(&crate::AXES, &pick(&|x| vector(x.v_s))),
             ),
             panel(
                 "attitude error from nominal (SRF)",
                 "dtheta_s",
                 Unit::Si("rad"),
                 components(
-                    &XYZ,
+                    &crate::AXES,
                     &pick(&|x| attitude_error(&q_nominal, &quaternion(x.q_s))),
                 ),
             ),
@@ -208,7 +209,7 @@ fn figures(history: &History, params: &Params<f64>) -> Vec<Figure> {
                 "rate relative to FRF (SRF)",
                 "w_s",
                 Unit::Si("rad/s"),
-                components(&XYZ, &pick(&|x| vector(x.w_s))),
+                components(&crate::AXES, &pick(&|x| vector(x.w_s))),
             ),
         ],
     };
@@ -229,20 +230,20 @@ fn figures(history: &History, params: &Params<f64>) -> Vec<Figure> {
                     "position (ORF)",
                     &name("r_M"),
                     Unit::Si("m"),
-                    components(&XYZ, &pick(&|x| vector(x.tm[i].r_m))),
+                    components(&crate::AXES, &pick(&|x| vector(x.tm[i].r_m))),
                 ),
                 panel(
                     "velocity (ORF)",
                     &name("v_M"),
                     Unit::Si("m/s"),
-                    components(&XYZ, &pick(&|x| vector(x.tm[i].v_m))),
+                    components(&crate::AXES, &pick(&|x| vector(x.tm[i].v_m))),
                 ),
                 panel(
                     "attitude, small angles (ORF)",
                     &name("theta_M"),
                     Unit::Si("rad"),
                     components(
-                        &XYZ,
+                        &crate::AXES,
                         &pick(&|x| attitude_error(&identity, &quaternion(x.tm[i].q_m))),
                     ),
                 ),
@@ -250,7 +251,7 @@ fn figures(history: &History, params: &Params<f64>) -> Vec<Figure> {
                     "rate relative to ORF (MRF)",
                     &name("w_M"),
                     Unit::Si("rad/s"),
-                    components(&XYZ, &pick(&|x| vector(x.tm[i].w_m))),
+                    components(&crate::AXES, &pick(&|x| vector(x.tm[i].w_m))),
                 ),
             ],
         }
