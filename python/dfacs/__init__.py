@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import json
 import os
-from typing import Any, Mapping, Optional, Tuple, Union
+from typing import Any, Dict, List, Mapping, NamedTuple, Optional, Tuple, TypedDict, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -149,16 +149,109 @@ def jacobians(
     return (jx[0], ju[0], jw[0]) if single else (jx, ju, jw)
 
 
-def simulate(scenario: Union[str, os.PathLike]) -> dict:
-    """Runs a scenario (TOML text, or the path of a TOML file) in memory and
-    returns `t` (N,), `x` (N, NX), `status` and the work done; no run folder
-    is written. Ctrl-C stops it after its step (KeyboardInterrupt)."""
-    text, origin = str(scenario), "scenario"
-    if isinstance(scenario, os.PathLike) or (not text.lstrip().startswith(("name", "#", "[")) and os.path.exists(text)):
-        origin = os.fspath(scenario)
-        with open(origin, encoding="utf-8") as f:
-            text = f.read()
-    return _dfacs.simulate(text, origin)
+class Pattern(NamedTuple):
+    """The compressed-column sparsity of one Jacobian, known at build time:
+    column pointers (ncols + 1) and row indices (nnz), sorted."""
+
+    indptr: npt.NDArray[np.int64]
+    indices: npt.NDArray[np.int64]
+    shape: Tuple[int, int]
+
+    def csc(self, values: npt.ArrayLike):
+        """A scipy.sparse.csc_matrix of one state's `values` (nnz,), as
+        `jacobian_values` gives them (scipy is needed for this alone)."""
+        from scipy.sparse import csc_matrix
+
+        return csc_matrix((np.asarray(values, dtype=np.float64), self.indices, self.indptr),
+                          shape=self.shape)
+
+
+def _patterns() -> Dict[str, Pattern]:
+    out = {}
+    for key, cols, (indptr, indices) in zip("xuw", (NX, NU, NW), _dfacs.jacobian_patterns()):
+        out[key] = Pattern(np.array(indptr, dtype=np.int64), np.array(indices, dtype=np.int64),
+                           (NX, cols))
+    return out
+
+
+JACOBIAN_PATTERNS = _patterns()
+"""The patterns of df/dx, df/du and df/dw, by "x", "u", "w"."""
+
+
+def jacobian_values(
+    t: float,
+    x: npt.ArrayLike,
+    u: Optional[npt.ArrayLike] = None,
+    w: Optional[npt.ArrayLike] = None,
+    params: Optional[Params] = None,
+) -> Tuple[Array, Array, Array]:
+    """The structural nonzeros of df/dx, df/du, df/dw in the order of
+    JACOBIAN_PATTERNS (one pass of the fused generated function): (nnz,)
+    each, or (N, nnz) for a batch. For solve_ivp's `jac`:
+    `lambda t, y: JACOBIAN_PATTERNS["x"].csc(jacobian_values(t, y)[0])`."""
+    single, xs, us, ws = _batch(x, u, w)
+    vx, vu, vw = _dfacs.jacobian_values(float(t), xs, us, ws, _params(params))
+    return (vx[0], vu[0], vw[0]) if single else (vx, vu, vw)
+
+
+class Run(TypedDict):
+    """What `simulate` returns: the output rows and the run's record."""
+
+    t: Array
+    """(N,) [s], the output times."""
+    x: Array
+    """(N, NX), the state at each row (columns X_NAMES)."""
+    u: Array
+    """(N, NU), u as the plant saw it from each row on: the held command
+    and its noise (a row at a control sample has that sample's)."""
+    w: Array
+    """(N, NW), w at each row: the disturbance models and their noise."""
+    status: str
+    """"complete", or "failed: why" (the rows end at the failure)."""
+    warnings: List[str]
+    metadata: Dict[str, Any]
+    """run.json's record: program, version, model hashes, origin, status,
+    the resolved scenario (every parameter, x0, tolerances), work, warnings,
+    columns."""
+
+
+def simulate(scenario: Union[str, os.PathLike, Mapping[str, Any]]) -> Run:
+    """Runs a scenario in memory: TOML text, the path of a TOML file, or a
+    dict with the TOML file's tables and keys (numpy arrays allowed). No
+    run folder is written. Bad input raises ValueError with the message of
+    `dfacs simulate`; Ctrl-C stops the run after its step and raises
+    KeyboardInterrupt."""
+    if isinstance(scenario, Mapping):
+        _refuse_non_finite(scenario, "")
+        text = json.dumps(scenario, default=_plain)
+        run = _dfacs.simulate(text, "scenario dict", "json")
+    elif isinstance(scenario, os.PathLike) or ("\n" not in scenario and os.path.isfile(scenario)):
+        path = os.fspath(scenario)
+        run = _dfacs.simulate(path, path, "path")
+    else:
+        run = _dfacs.simulate(scenario, "scenario", "toml")
+    run["metadata"] = json.loads(run["metadata"])
+    return run  # type: ignore[return-value]
+
+
+def _refuse_non_finite(value: Any, path: str) -> None:
+    """A NaN or infinity has no JSON: refused here, naming its field as
+    `dfacs simulate` names a TOML one (initial.zeta1, disturbance[0].area)."""
+    if isinstance(value, Mapping):
+        for key, item in value.items():
+            _refuse_non_finite(item, f"{path}.{key}" if path else str(key))
+    elif isinstance(value, (list, tuple, np.ndarray)):
+        for k, item in enumerate(value):
+            _refuse_non_finite(item, f"{path}[{k}]")
+    elif isinstance(value, (float, np.floating)) and not np.isfinite(value):
+        raise ValueError(f"scenario dict: {path}: must be finite, got {value}")
+
+
+def _plain(value: Any) -> Any:
+    """numpy arrays and scalars as lists and floats, for json.dumps."""
+    if isinstance(value, (np.ndarray, np.generic)):
+        return value.tolist()
+    raise TypeError(f"scenario: {type(value).__name__} is not a TOML value")
 
 
 class LinearModel:
@@ -197,6 +290,7 @@ def linearize(params: Optional[Params] = None, t0: float = 0.0, ts: float = 0.1)
 
 __all__ = [
     "NX", "NU", "NW", "NP", "X_NAMES", "U_NAMES", "W_NAMES", "P_NAMES",
-    "Params", "LinearModel", "signal_name", "nominal_state", "rhs", "jacobians",
+    "Params", "LinearModel", "Run", "Pattern", "JACOBIAN_PATTERNS", "signal_name",
+    "nominal_state", "rhs", "jacobians", "jacobian_values",
     "linearize", "simulate",
 ]

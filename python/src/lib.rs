@@ -7,18 +7,22 @@ use dfacs_core::blocks::signal_name as layout_signal_name;
 use dfacs_core::layout::names;
 use dfacs_core::model::Model;
 use dfacs_core::params::Params;
-use dfacs_core::simulate::{SampledNoise, Simulation, simulate_until};
+use dfacs_core::simulate::{History, SampledNoise, Simulation, simulate_until};
 use dfacs_core::state::{NU, NW, NX, nominal};
 use dfacs_core::{Classified, Kind};
-use dfacs_generated::NP;
+use dfacs_generated::{NP, rhs_and_jacobians as fused};
+use dfacs_io::output::{RunRecord, Status, Work, run_warnings};
 use dfacs_io::params::{ParamsJson, ParamsOverride};
 use dfacs_io::rhs_json::RequestError;
-use dfacs_io::scenario::Scenario;
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArray1, PyReadonlyArray2};
+use dfacs_io::scenario::{MAX_SCENARIO_BYTES, Scenario};
+use numpy::{
+    IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2,
+};
 use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Duration;
 
 use nalgebra::DMatrix;
 
@@ -43,12 +47,12 @@ fn row<const N: usize>(field: &'static str, values: &[f64]) -> PyResult<[f64; N]
     }
 }
 
-/// The rows of an (N, M) array, each checked as `row`.
-fn rows<const M: usize>(
+/// The rows of a C-contiguous (N, M) array, borrowed, each checked as
+/// `row`.
+fn rows<'a, const M: usize>(
     field: &'static str,
-    a: &PyReadonlyArray2<'_, f64>,
-) -> PyResult<Vec<[f64; M]>> {
-    let flat = a.as_slice()?;
+    a: &'a PyReadonlyArray2<'_, f64>,
+) -> PyResult<&'a [[f64; M]]> {
     let cols = a.as_array().ncols();
     if cols != M {
         return Err(value_error(RequestError::Length {
@@ -57,7 +61,16 @@ fn rows<const M: usize>(
             got: cols,
         }));
     }
-    flat.chunks_exact(M).map(|r| row::<M>(field, r)).collect()
+    let (rows, _) = a.as_slice()?.as_chunks::<M>();
+    for r in rows {
+        row::<M>(field, r)?;
+    }
+    Ok(rows)
+}
+
+/// A new C-ordered (N, M) array of zeros.
+fn output<'py, const M: usize>(py: Python<'py>, n: usize) -> Bound<'py, PyArray2<f64>> {
+    PyArray2::zeros(py, (n, M), false)
 }
 
 /// The layout's sizes: (NX, NU, NW, NP).
@@ -133,16 +146,16 @@ fn nominal_state<'py>(
         .into_pyarray(py))
 }
 
-/// The rows of a batch call, checked: x (N, NX), u (N, NU), w (N, NW)
-/// with one row each per state, and p (NP).
-type Batch = (Vec<[f64; NX]>, Vec<[f64; NU]>, Vec<[f64; NW]>, [f64; NP]);
+/// The rows of a batch call, checked and borrowed: x (N, NX), u (N, NU),
+/// w (N, NW) with one row each per state, and p (NP).
+type Batch<'a> = (&'a [[f64; NX]], &'a [[f64; NU]], &'a [[f64; NW]], [f64; NP]);
 
-fn batch(
-    x: &PyReadonlyArray2<'_, f64>,
-    u: &PyReadonlyArray2<'_, f64>,
-    w: &PyReadonlyArray2<'_, f64>,
+fn batch<'a>(
+    x: &'a PyReadonlyArray2<'_, f64>,
+    u: &'a PyReadonlyArray2<'_, f64>,
+    w: &'a PyReadonlyArray2<'_, f64>,
     p: &PyReadonlyArray1<'_, f64>,
-) -> PyResult<Batch> {
+) -> PyResult<Batch<'a>> {
     let (xs, us, ws) = (
         rows::<NX>("x", x)?,
         rows::<NU>("u", u)?,
@@ -153,6 +166,28 @@ fn batch(
         return Err(value_error("x, u and w: one row each per state"));
     }
     Ok((xs, us, ws, p))
+}
+
+/// A new array's write access (numpy's borrow check cannot refuse it).
+fn writable<'py>(a: &Bound<'py, PyArray2<f64>>) -> PyResult<numpy::PyReadwriteArray2<'py, f64>> {
+    a.try_readwrite()
+        .map_err(|e| PyRuntimeError::new_err(e.to_string()))
+}
+
+/// Runs `fill` over the rows of `out` without the GIL.
+fn fill<const M: usize>(
+    py: Python<'_>,
+    out: &Bound<'_, PyArray2<f64>>,
+    fill: impl Fn(usize, &mut [f64; M]) + Send + Sync,
+) -> PyResult<()> {
+    let mut out = writable(out)?;
+    let (rows, _) = out.as_slice_mut()?.as_chunks_mut::<M>();
+    py.detach(|| {
+        for (k, row) in rows.iter_mut().enumerate() {
+            fill(k, row);
+        }
+    });
+    Ok(())
 }
 
 /// f at each row: x (N, NX), u (N, NU), w (N, NW), p (NP) -> (N, NX).
@@ -166,18 +201,11 @@ fn rhs<'py>(
     p: PyReadonlyArray1<'_, f64>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let (xs, us, ws, p) = batch(&x, &u, &w, &p)?;
-    let out = py.detach(|| {
-        let mut out = vec![0.0; xs.len() * NX];
-        for (k, chunk) in out.chunks_exact_mut(NX).enumerate() {
-            let mut xdot = [0.0; NX];
-            dfacs_generated::rhs(t, &xs[k], &us[k], &ws[k], &p, &mut xdot);
-            chunk.copy_from_slice(&xdot);
-        }
-        out
-    });
-    numpy::ndarray::Array2::from_shape_vec((xs.len(), NX), out)
-        .map(|a| a.into_pyarray(py))
-        .map_err(value_error)
+    let out = output::<NX>(py, xs.len());
+    fill(py, &out, |k, xdot: &mut [f64; NX]| {
+        dfacs_generated::rhs(t, &xs[k], &us[k], &ws[k], &p, xdot);
+    })?;
+    Ok(out)
 }
 
 type Jacobians<'py> = (
@@ -198,46 +226,128 @@ fn jacobians<'py>(
 ) -> PyResult<Jacobians<'py>> {
     let (xs, us, ws, p) = batch(&x, &u, &w, &p)?;
     let n = xs.len();
-    let (jx, ju, jw) = py.detach(|| {
-        let (mut jx, mut ju, mut jw) = (
-            vec![0.0; n * NX * NX],
-            vec![0.0; n * NX * NU],
-            vec![0.0; n * NX * NW],
-        );
+    let (jx, ju, jw) = (
+        output::<{ NX * NX }>(py, n),
+        output::<{ NX * NU }>(py, n),
+        output::<{ NX * NW }>(py, n),
+    );
+    {
+        let (mut jx, mut ju, mut jw) = (writable(&jx)?, writable(&ju)?, writable(&jw)?);
+        let (jx, _) = jx.as_slice_mut()?.as_chunks_mut::<{ NX * NX }>();
+        let (ju, _) = ju.as_slice_mut()?.as_chunks_mut::<{ NX * NU }>();
+        let (jw, _) = jw.as_slice_mut()?.as_chunks_mut::<{ NX * NW }>();
         let params = Params::from_flat(&p);
-        for k in 0..n {
-            let jac = Model::Generated.jacobians(t, &xs[k], &us[k], &ws[k], &params);
-            // Row-major: the transpose's column-major storage.
-            jx[k * NX * NX..(k + 1) * NX * NX].copy_from_slice(jac.x.transpose().as_slice());
-            ju[k * NX * NU..(k + 1) * NX * NU].copy_from_slice(jac.u.transpose().as_slice());
-            jw[k * NX * NW..(k + 1) * NX * NW].copy_from_slice(jac.w.transpose().as_slice());
-        }
-        (jx, ju, jw)
-    });
-    let a = |v: Vec<f64>, c: usize| {
-        numpy::ndarray::Array3::from_shape_vec((n, NX, c), v)
-            .map(|a| a.into_pyarray(py))
-            .map_err(value_error)
-    };
-    Ok((a(jx, NX)?, a(ju, NU)?, a(jw, NW)?))
+        py.detach(|| {
+            for k in 0..n {
+                let jac = Model::Generated.jacobians(t, &xs[k], &us[k], &ws[k], &params);
+                // Row-major: the transpose's column-major storage.
+                jx[k].copy_from_slice(jac.x.transpose().as_slice());
+                ju[k].copy_from_slice(jac.u.transpose().as_slice());
+                jw[k].copy_from_slice(jac.w.transpose().as_slice());
+            }
+        });
+    }
+    let shape = |a: Bound<'py, PyArray2<f64>>, c: usize| a.reshape([n, NX, c]);
+    Ok((shape(jx, NX)?, shape(ju, NU)?, shape(jw, NW)?))
 }
 
-/// Set while a `simulate` runs; a KeyboardInterrupt seen by the watcher
-/// stops it after its current step.
-static STOP: AtomicBool = AtomicBool::new(false);
+/// The compressed-column patterns of df/dx, df/du and df/dw: for each,
+/// the column pointers (ncols + 1) and the row indices (nnz), the layout of
+/// `scipy.sparse.csc_matrix((values, indices, indptr))`.
+#[pyfunction]
+fn jacobian_patterns() -> [(Vec<usize>, Vec<usize>); 3] {
+    [
+        (fused::JAC_X_COLIND.to_vec(), fused::JAC_X_ROW.to_vec()),
+        (fused::JAC_U_COLIND.to_vec(), fused::JAC_U_ROW.to_vec()),
+        (fused::JAC_W_COLIND.to_vec(), fused::JAC_W_ROW.to_vec()),
+    ]
+}
+
+/// The structural nonzeros of df/dx, df/du, df/dw at each row, in the
+/// order of `jacobian_patterns` (the fused generated function, one pass):
+/// (N, nnz) each.
+#[pyfunction]
+fn jacobian_values<'py>(
+    py: Python<'py>,
+    t: f64,
+    x: PyReadonlyArray2<'_, f64>,
+    u: PyReadonlyArray2<'_, f64>,
+    w: PyReadonlyArray2<'_, f64>,
+    p: PyReadonlyArray1<'_, f64>,
+) -> PyResult<[Bound<'py, PyArray2<f64>>; 3]> {
+    let (xs, us, ws, p) = batch(&x, &u, &w, &p)?;
+    let n = xs.len();
+    let (vx, vu, vw) = (
+        output::<{ fused::JAC_X_NNZ }>(py, n),
+        output::<{ fused::JAC_U_NNZ }>(py, n),
+        output::<{ fused::JAC_W_NNZ }>(py, n),
+    );
+    {
+        let (mut jx, mut ju, mut jw) = (writable(&vx)?, writable(&vu)?, writable(&vw)?);
+        let (jx, _) = jx.as_slice_mut()?.as_chunks_mut::<{ fused::JAC_X_NNZ }>();
+        let (ju, _) = ju.as_slice_mut()?.as_chunks_mut::<{ fused::JAC_U_NNZ }>();
+        let (jw, _) = jw.as_slice_mut()?.as_chunks_mut::<{ fused::JAC_W_NNZ }>();
+        py.detach(|| {
+            let mut xdot = [0.0; NX];
+            for k in 0..n {
+                fused::rhs_and_jacobians(
+                    t, &xs[k], &us[k], &ws[k], &p, &mut xdot, &mut jx[k], &mut ju[k], &mut jw[k],
+                );
+            }
+        });
+    }
+    Ok([vx, vu, vw])
+}
 
 /// What a run gives back to Python: plain data, made without the GIL.
 struct Run {
-    t: Vec<f64>,
-    x: Vec<[f64; NX]>,
+    history: History,
     error: Option<(Kind, String)>,
-    stats: [u64; 4],
-    notes: Vec<String>,
+    /// `run.json`'s record without its file list, as JSON.
+    metadata: String,
+    warnings: Vec<String>,
 }
 
-/// Reads, resolves and runs a scenario (TOML `text`), all without the GIL.
-fn run_scenario(text: &str, origin: &str) -> Result<Run, String> {
-    let scenario = Scenario::parse(text, origin).map_err(|e| e.to_string())?;
+/// Where a scenario comes from.
+#[derive(Clone, Copy)]
+enum Source {
+    Toml,
+    /// A Python dict, serialised to JSON.
+    Json,
+    /// The path of a TOML file.
+    Path,
+}
+
+/// Reads, resolves and runs a scenario, all without the GIL.
+fn run_scenario(
+    source: Source,
+    text: &str,
+    origin: &str,
+    stop: &AtomicBool,
+) -> Result<Run, String> {
+    let scenario = match source {
+        Source::Path => {
+            let file =
+                std::fs::File::open(origin).map_err(|e| format!("cannot read {origin}: {e}"))?;
+            let text = dfacs_io::input::read_text(file, MAX_SCENARIO_BYTES, origin)
+                .map_err(|e| e.to_string())?;
+            Scenario::parse(&text, origin)
+        }
+        Source::Toml | Source::Json => {
+            if text.len() as u64 > MAX_SCENARIO_BYTES {
+                let too_large = dfacs_io::input::InputError::TooLarge {
+                    what: origin.to_owned(),
+                    limit: MAX_SCENARIO_BYTES,
+                };
+                return Err(too_large.to_string());
+            }
+            match source {
+                Source::Json => Scenario::from_json(text, origin),
+                _ => Scenario::parse(text, origin),
+            }
+        }
+    }
+    .map_err(|e| e.to_string())?;
     let (resolved, inputs) = scenario.resolve(origin).map_err(|e| e.to_string())?;
     let (control, _design) = inputs
         .law
@@ -254,50 +364,103 @@ fn run_scenario(text: &str, origin: &str) -> Result<Run, String> {
         disturbances: &inputs.disturbances,
         noise: noise.as_mut().map(|n| n as &mut dyn SampledNoise),
         on_sample: None,
+        record_inputs: true,
     };
-    let outcome = simulate_until(sim, &mut |_| {}, &STOP);
-    let s = outcome.stats;
+    let started = std::time::Instant::now();
+    let outcome = simulate_until(sim, &mut |_| {}, stop);
+    let wall = started.elapsed();
+    let warnings = run_warnings(&resolved, &outcome.history);
+    let status = match &outcome.error {
+        None => Status::Complete,
+        Some(e) if e.kind() == Kind::Interrupted => Status::Interrupted(e.to_string()),
+        Some(e) => Status::Failed(e.to_string()),
+    };
+    let history = &outcome.history;
+    let record = RunRecord {
+        program: "dfacs (Python)",
+        version: env!("CARGO_PKG_VERSION"),
+        model: dfacs_io::output::model_hash(),
+        origin,
+        status,
+        scenario: &resolved,
+        work: Work {
+            rows: history.t.len(),
+            end_time: history.t.last().copied().unwrap_or(0.0),
+            rhs_evaluations: outcome.stats.rhs_evaluations,
+            accepted_steps: outcome.stats.accepted,
+            rejected_steps: outcome.stats.rejected,
+            control_samples: outcome.samples,
+            wall_seconds: wall.as_secs_f64(),
+        },
+        warnings: &warnings,
+        files: Vec::new(),
+        columns: dfacs_io::output::columns(),
+    };
+    let metadata = serde_json::to_string(&record).map_err(|e| e.to_string())?;
     Ok(Run {
-        t: outcome.history.t,
-        x: outcome.history.x,
         error: outcome.error.map(|e| (e.kind(), e.to_string())),
-        stats: [s.rhs_evaluations, s.accepted, s.rejected, outcome.samples],
-        notes: resolved.notes,
+        history: outcome.history,
+        metadata,
+        warnings,
     })
 }
 
-/// Runs a scenario given as TOML text (`origin` names it in errors) and
-/// returns its history and metadata as a dict: `t` (N,), `x` (N, NX),
-/// `status` ("complete", or why it stopped), the work and the notes. The
-/// GIL is released while it runs; Ctrl-C stops it after its step and
-/// raises KeyboardInterrupt.
+/// The rows of `rows` as an (N, M) array.
+fn table<'py, const M: usize>(
+    py: Python<'py>,
+    rows: &[[f64; M]],
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    numpy::ndarray::Array2::from_shape_vec((rows.len(), M), rows.concat())
+        .map(|a| a.into_pyarray(py))
+        .map_err(|e| PyRuntimeError::new_err(e.to_string()))
+}
+
+/// Runs a scenario: TOML text (`source` "toml"), the JSON of a dict
+/// ("json") or the TOML file at path `text` ("path"); `origin` names it in
+/// errors. Returns a dict: `t` (N,), `x` (N, NX), `u` (N, NU), `w` (N, NW)
+/// at the output rows, `status` ("complete", or "failed: why"), the
+/// `warnings` and the `metadata` JSON (`run.json`'s record). The GIL is
+/// released while it runs; a signal handler's exception (Ctrl-C's
+/// KeyboardInterrupt) stops it after its step and raises KeyboardInterrupt.
 #[pyfunction]
-fn simulate<'py>(py: Python<'py>, text: &str, origin: &str) -> PyResult<Bound<'py, PyDict>> {
-    STOP.store(false, Ordering::SeqCst);
-    let done = AtomicBool::new(false);
-    let (text, origin) = (text.to_owned(), origin.to_owned());
-    // Signals reach Python only with the GIL: a watcher thread asks for
-    // them while the run holds none of it.
-    // The whole scope runs without the GIL, so that the watcher can take it
-    // and this thread never waits for the watcher while holding it.
-    let run = py
-        .detach(|| {
-            std::thread::scope(|scope| {
-                scope.spawn(|| {
-                    while !done.load(Ordering::SeqCst) {
-                        std::thread::sleep(std::time::Duration::from_millis(50));
-                        if Python::attach(|py| py.check_signals().is_err()) {
-                            STOP.store(true, Ordering::SeqCst);
-                            return;
-                        }
-                    }
-                });
-                let run = run_scenario(&text, &origin);
-                done.store(true, Ordering::SeqCst);
-                run
-            })
-        })
-        .map_err(value_error)?;
+fn simulate<'py>(
+    py: Python<'py>,
+    text: &str,
+    origin: &str,
+    source: &str,
+) -> PyResult<Bound<'py, PyDict>> {
+    let source = match source {
+        "toml" => Source::Toml,
+        "json" => Source::Json,
+        "path" => Source::Path,
+        other => {
+            return Err(value_error(format!(
+                "source: expected toml, json or path, got `{}`",
+                dfacs_core::error::Echo(other)
+            )));
+        }
+    };
+    let stop = AtomicBool::new(false);
+    // CPython runs signal handlers on its main thread alone: the run goes
+    // on a thread of its own while this one, without the GIL between
+    // looks, asks for signals every 50 ms and sets `stop` on an exception.
+    let run = std::thread::scope(|scope| {
+        let (stop, caller) = (&stop, std::thread::current());
+        let run = scope.spawn(move || {
+            let run = run_scenario(source, text, origin, stop);
+            caller.unpark();
+            run
+        });
+        while !run.is_finished() {
+            py.detach(|| std::thread::park_timeout(Duration::from_millis(50)));
+            if py.check_signals().is_err() {
+                stop.store(true, Ordering::SeqCst);
+            }
+        }
+        run.join()
+            .unwrap_or_else(|_| Err("the run ended without a result".to_owned()))
+    })
+    .map_err(value_error)?;
     match &run.error {
         Some((Kind::Interrupted, why)) => {
             return Err(PyKeyboardInterrupt::new_err(format!("the run was {why}")));
@@ -305,23 +468,19 @@ fn simulate<'py>(py: Python<'py>, text: &str, origin: &str) -> PyResult<Bound<'p
         Some((Kind::Input, why)) => return Err(value_error(why)),
         _ => {}
     }
-    let rows = run.t.len();
     let dict = PyDict::new(py);
-    dict.set_item("t", run.t.into_pyarray(py))?;
-    let x = numpy::ndarray::Array2::from_shape_vec((rows, NX), run.x.concat())
-        .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
-    dict.set_item("x", x.into_pyarray(py))?;
+    let h = &run.history;
+    dict.set_item("t", h.t.clone().into_pyarray(py))?;
+    dict.set_item("x", table(py, &h.x)?)?;
+    dict.set_item("u", table(py, &h.u)?)?;
+    dict.set_item("w", table(py, &h.w)?)?;
     let status = match &run.error {
         None => "complete".to_owned(),
         Some((_, why)) => format!("failed: {why}"),
     };
     dict.set_item("status", status)?;
-    let [evaluations, accepted, rejected, samples] = run.stats;
-    dict.set_item("rhs_evaluations", evaluations)?;
-    dict.set_item("accepted_steps", accepted)?;
-    dict.set_item("rejected_steps", rejected)?;
-    dict.set_item("control_samples", samples)?;
-    dict.set_item("notes", run.notes)?;
+    dict.set_item("warnings", run.warnings)?;
+    dict.set_item("metadata", run.metadata)?;
     Ok(dict)
 }
 
@@ -436,6 +595,8 @@ fn _dfacs(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(nominal_state, m)?)?;
     m.add_function(wrap_pyfunction!(rhs, m)?)?;
     m.add_function(wrap_pyfunction!(jacobians, m)?)?;
+    m.add_function(wrap_pyfunction!(jacobian_patterns, m)?)?;
+    m.add_function(wrap_pyfunction!(jacobian_values, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(linearize, m)?)?;
     m.add_function(wrap_pyfunction!(rhs1, m)?)?;

@@ -158,3 +158,110 @@ def test_the_readme_example_runs():
         exec(compile(example, "README.md", "exec"), {})
     finally:
         os.chdir(cwd)
+
+
+def test_sparse_values_fill_the_dense_jacobians():
+    from scipy.sparse import csc_matrix
+
+    rng = np.random.default_rng(3)
+    x = dfacs.nominal_state()
+    xs = x + 1e-6 * rng.standard_normal((4, dfacs.NX)) * np.maximum(np.abs(x), 1.0)
+    us = 1e-5 * rng.standard_normal((4, dfacs.NU))
+    dense = dfacs.jacobians(2.0, xs, us)
+    values = dfacs.jacobian_values(2.0, xs, us)
+    for key, d, v in zip("xuw", dense, values):
+        pattern = dfacs.JACOBIAN_PATTERNS[key]
+        assert v.shape == (4, len(pattern.indices))
+        for k in range(4):
+            m = pattern.csc(v[k])
+            assert isinstance(m, csc_matrix) and m.has_sorted_indices
+            # The fused function and the separate Jacobians, bit for bit;
+            # every entry outside the pattern is zero in the dense form.
+            assert np.array_equal(m.toarray(), d[k]), key
+    one = dfacs.jacobian_values(2.0, xs[1], us[1])
+    assert np.array_equal(one[0], values[0][1])
+
+
+def scenario_dict(text):
+    import tomllib
+
+    return tomllib.loads(text)
+
+
+def test_simulate_takes_text_a_path_and_a_dict_alike(tmp_path):
+    path = tmp_path / "free.toml"
+    path.write_text(FREE_FLIGHT)
+    runs = [dfacs.simulate(FREE_FLIGHT), dfacs.simulate(path), dfacs.simulate(str(path)),
+            dfacs.simulate(scenario_dict(FREE_FLIGHT))]
+    for run in runs[1:]:
+        for key in "txuw":
+            assert np.array_equal(run[key], runs[0][key]), key
+    run = runs[0]
+    rows = len(run["t"])
+    assert run["x"].shape == (rows, dfacs.NX) and run["u"].shape == (rows, dfacs.NU)
+    assert run["w"].shape == (rows, dfacs.NW) and not run["u"].any() and not run["w"].any()
+    meta = runs[1]["metadata"]
+    assert meta["origin"] == str(path) and meta["status"] == "complete"
+    assert meta["work"]["rows"] == rows and meta["model"]["derive_sha256"]
+    assert meta["scenario"]["params"]["m_S"] == dfacs.Params.taiji().to_dict()["m_S"]
+    assert "files" not in meta
+
+
+def test_recorded_inputs_are_those_that_moved_the_state():
+    from scipy.integrate import solve_ivp
+
+    scenario = scenario_dict(FREE_FLIGHT)
+    scenario["control"] = {"u0": {"F_T": np.array([1e-6, -2e-6, 0.5e-6]), "tau_1": 1e-9}}
+    scenario["disturbance"] = [{"type": "constant", "w": {"F_DM1": [1e-14, 0.0, -3e-14]}}]
+    run = dfacs.simulate(scenario)
+    u, w = run["u"], run["w"]
+    assert np.array_equal(u, np.broadcast_to(u[0], u.shape)) and u[0, 0] == 1e-6
+    assert np.array_equal(w, np.broadcast_to(w[0], w.shape)) and np.count_nonzero(w[0]) == 2
+    sol = solve_ivp(lambda t, y: dfacs.rhs(t, y, u[0], w[0]), (0.0, 200.0), run["x"][0],
+                    method="DOP853", rtol=1e-12, atol=1e-18, t_eval=run["t"])
+    for k in range(len(run["t"])):
+        assert block_scaled_error(sol.y[:, k], run["x"][k], dfacs.X_NAMES) <= 1e-9
+
+
+@pytest.mark.skipif(not os.path.exists(DFACS), reason="needs target/release/dfacs")
+def test_a_bad_scenario_has_the_command_lines_message(tmp_path):
+    path = tmp_path / "bad.toml"
+    path.write_text(FREE_FLIGHT.replace("span = 200.0", "span = -1.0"))
+    with pytest.raises(ValueError) as err:
+        dfacs.simulate(path)
+    out = subprocess.run([DFACS, "simulate", str(path), "-o", str(tmp_path / "run")],
+                         capture_output=True, text=True)
+    assert out.returncode == 2
+    assert out.stderr.strip() == f"dfacs: error: {err.value}"
+    bad = scenario_dict(FREE_FLIGHT)
+    bad["initial"]["zeta1"] = float("inf")
+    with pytest.raises(ValueError, match=r"^scenario dict: initial.zeta1: must be finite"):
+        dfacs.simulate(bad)
+
+
+def test_ctrl_c_stops_a_long_simulate():
+    import signal
+    import sys
+    import time
+
+    # 1e7 RK4 steps of free flight: tens of seconds.
+    code = (
+        "import dfacs, sys\n"
+        "print('running', flush=True)\n"
+        "try:\n"
+        "    dfacs.simulate('name = \"long\"\\nspan = 1.0e5\\noutput_interval = 100.0\\n'\n"
+        "                   '[integrator]\\nmethod = \"rk4\"\\nstep = 0.01\\n')\n"
+        "except KeyboardInterrupt as e:\n"
+        "    print('stopped:', e, flush=True)\n"
+        "    sys.exit(3)\n"
+    )
+    child = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
+    assert child.stdout.readline().strip() == "running"
+    time.sleep(1.0)
+    sent = time.monotonic()
+    child.send_signal(signal.SIGINT)
+    out, _ = child.communicate(timeout=60)
+    assert child.returncode == 3, out
+    assert out.startswith("stopped: the run was interrupted after the step to t = "), out
+    # The watcher asks every 50 ms; the step that is running then ends.
+    assert time.monotonic() - sent < 10.0
