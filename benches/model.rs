@@ -38,6 +38,76 @@ const REFERENCE: &str = "reference f64";
 const DUAL: &str = "reference dual numbers";
 const CENTRAL: &str = "central differences";
 const IMPLEMENTATIONS: [&str; 5] = [GENERATED, CASADI_C, REFERENCE, DUAL, CENTRAL];
+/// The generated Rust through the C ABI (`crates/ffi`), as a C program
+/// calls it; reported beside the table, for rhs and the fused function.
+const C_ABI: &str = "C ABI";
+
+/// The C ABI's functions called as C calls them: through their symbols'
+/// addresses (never inlined), with pointers to the arrays.
+mod c_abi {
+    #![allow(unsafe_code, reason = "calls the C ABI's extern functions")]
+
+    use std::hint::black_box;
+
+    use dfacs_core::params::NP;
+    use dfacs_core::state::{NU, NW, NX};
+    use dfacs_ffi::{DfacsStatus, dfacs_rhs, dfacs_rhs_and_jacobians};
+    use dfacs_generated::jac_u::JAC_U_NNZ;
+    use dfacs_generated::jac_w::JAC_W_NNZ;
+    use dfacs_generated::jac_x::JAC_X_NNZ;
+
+    pub fn rhs(
+        t: f64,
+        x: &[f64; NX],
+        u: &[f64; NU],
+        w: &[f64; NW],
+        p: &[f64; NP],
+        xdot: &mut [f64; NX],
+    ) -> DfacsStatus {
+        let f = black_box(dfacs_rhs as unsafe extern "C" fn(_, _, _, _, _, _) -> _);
+        // SAFETY: each pointer is to an array of the size dfacs_rhs reads
+        // or writes, and `xdot` overlaps no input.
+        unsafe {
+            f(
+                t,
+                x.as_ptr(),
+                u.as_ptr(),
+                w.as_ptr(),
+                p.as_ptr(),
+                xdot.as_mut_ptr(),
+            )
+        }
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    pub fn rhs_and_jacobians(
+        t: f64,
+        (x, u, w, p): (&[f64; NX], &[f64; NU], &[f64; NW], &[f64; NP]),
+        xdot: &mut [f64; NX],
+        jx: &mut [f64; JAC_X_NNZ],
+        ju: &mut [f64; JAC_U_NNZ],
+        jw: &mut [f64; JAC_W_NNZ],
+    ) -> DfacsStatus {
+        let f = black_box(
+            dfacs_rhs_and_jacobians as unsafe extern "C" fn(_, _, _, _, _, _, _, _, _) -> _,
+        );
+        // SAFETY: as in `rhs`, with each Jacobian's array of its number of
+        // nonzeros, overlapping nothing else.
+        unsafe {
+            f(
+                t,
+                x.as_ptr(),
+                u.as_ptr(),
+                w.as_ptr(),
+                p.as_ptr(),
+                xdot.as_mut_ptr(),
+                jx.as_mut_ptr(),
+                ju.as_mut_ptr(),
+                jw.as_mut_ptr(),
+            )
+        }
+    }
+}
 
 /// One evaluation point.
 struct Point {
@@ -108,6 +178,10 @@ fn benches(c: &mut Criterion<ThreadCpuTime>, ran: &RefCell<BTreeSet<(String, Str
     g.bench_function(CASADI_C, |b| {
         mark("rhs", CASADI_C);
         b.iter(|| casadi.rhs(black_box(t), black_box(x), u, w, p, &mut xdot))
+    });
+    g.bench_function(C_ABI, |b| {
+        mark("rhs", C_ABI);
+        b.iter(|| c_abi::rhs(black_box(t), black_box(x), u, w, p, &mut xdot))
     });
     g.bench_function(REFERENCE, |b| {
         mark("rhs", REFERENCE);
@@ -205,6 +279,19 @@ fn benches(c: &mut Criterion<ThreadCpuTime>, ran: &RefCell<BTreeSet<(String, Str
             )
         })
     });
+    g.bench_function(C_ABI, |b| {
+        mark("rhs_and_jacobians", C_ABI);
+        b.iter(|| {
+            c_abi::rhs_and_jacobians(
+                black_box(t),
+                (black_box(x), u, w, p),
+                &mut xdot,
+                &mut jx,
+                &mut ju,
+                &mut jw,
+            )
+        })
+    });
     g.bench_function(DUAL, |b| {
         mark("rhs_and_jacobians", DUAL);
         b.iter(|| {
@@ -295,6 +382,20 @@ fn summary(dir: &Path, ran: &BTreeSet<(String, String)>) {
                 "",
                 fd / g,
                 fd / c
+            );
+        }
+    }
+    for f in ["rhs", "rhs_and_jacobians"] {
+        let ns = |id: &str| {
+            ran.contains(&(f.to_string(), id.to_string()))
+                .then(|| median_ns(dir, f, id))
+                .flatten()
+        };
+        if let (Some(abi), Some(g)) = (ns(C_ABI), ns(GENERATED)) {
+            println!(
+                "{f:<18} through the C ABI: {abi:.0} ns, {:+.0} ns ({:.2}x) against the generated Rust",
+                abi - g,
+                abi / g
             );
         }
     }
