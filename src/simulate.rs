@@ -341,15 +341,7 @@ impl Files<'_> {
             origin: self.origin,
             status,
             scenario: resolved,
-            work: Work {
-                rows: history.t.len(),
-                end_time: history.t.last().copied().unwrap_or(0.0),
-                rhs_evaluations: outcome.stats.rhs_evaluations,
-                accepted_steps: outcome.stats.accepted,
-                rejected_steps: outcome.stats.rejected,
-                control_samples: outcome.samples,
-                wall_seconds: self.wall.as_secs_f64(),
-            },
+            work: Work::of(outcome, self.wall),
             warnings: self.warnings,
             files: vec![
                 note(

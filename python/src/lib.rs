@@ -190,6 +190,27 @@ fn fill<const M: usize>(
     Ok(())
 }
 
+/// Three new (N, A), (N, B), (N, C) arrays, their k-th rows filled by
+/// `fill(k, ...)` without the GIL.
+fn fill3<'py, const A: usize, const B: usize, const C: usize>(
+    py: Python<'py>,
+    n: usize,
+    fill: impl Fn(usize, &mut [f64; A], &mut [f64; B], &mut [f64; C]) + Send + Sync,
+) -> PyResult<[Bound<'py, PyArray2<f64>>; 3]> {
+    let arrays = [output::<A>(py, n), output::<B>(py, n), output::<C>(py, n)];
+    let [a, b, c] = &arrays;
+    let (mut a, mut b, mut c) = (writable(a)?, writable(b)?, writable(c)?);
+    let (a, _) = a.as_slice_mut()?.as_chunks_mut::<A>();
+    let (b, _) = b.as_slice_mut()?.as_chunks_mut::<B>();
+    let (c, _) = c.as_slice_mut()?.as_chunks_mut::<C>();
+    py.detach(|| {
+        for (k, ((a, b), c)) in a.iter_mut().zip(b.iter_mut()).zip(c.iter_mut()).enumerate() {
+            fill(k, a, b, c);
+        }
+    });
+    Ok(arrays)
+}
+
 /// f at each row: x (N, NX), u (N, NU), w (N, NW), p (NP) -> (N, NX).
 #[pyfunction]
 fn rhs<'py>(
@@ -226,27 +247,18 @@ fn jacobians<'py>(
 ) -> PyResult<Jacobians<'py>> {
     let (xs, us, ws, p) = batch(&x, &u, &w, &p)?;
     let n = xs.len();
-    let (jx, ju, jw) = (
-        output::<{ NX * NX }>(py, n),
-        output::<{ NX * NU }>(py, n),
-        output::<{ NX * NW }>(py, n),
-    );
-    {
-        let (mut jx, mut ju, mut jw) = (writable(&jx)?, writable(&ju)?, writable(&jw)?);
-        let (jx, _) = jx.as_slice_mut()?.as_chunks_mut::<{ NX * NX }>();
-        let (ju, _) = ju.as_slice_mut()?.as_chunks_mut::<{ NX * NU }>();
-        let (jw, _) = jw.as_slice_mut()?.as_chunks_mut::<{ NX * NW }>();
-        let params = Params::from_flat(&p);
-        py.detach(|| {
-            for k in 0..n {
-                let jac = Model::Generated.jacobians(t, &xs[k], &us[k], &ws[k], &params);
-                // Row-major: the transpose's column-major storage.
-                jx[k].copy_from_slice(jac.x.transpose().as_slice());
-                ju[k].copy_from_slice(jac.u.transpose().as_slice());
-                jw[k].copy_from_slice(jac.w.transpose().as_slice());
-            }
-        });
-    }
+    let params = Params::from_flat(&p);
+    let [jx, ju, jw] = fill3(
+        py,
+        n,
+        |k, jx: &mut [f64; NX * NX], ju: &mut [f64; NX * NU], jw: &mut [f64; NX * NW]| {
+            let jac = Model::Generated.jacobians(t, &xs[k], &us[k], &ws[k], &params);
+            // Row-major: the transpose's column-major storage.
+            jx.copy_from_slice(jac.x.transpose().as_slice());
+            ju.copy_from_slice(jac.u.transpose().as_slice());
+            jw.copy_from_slice(jac.w.transpose().as_slice());
+        },
+    )?;
     let shape = |a: Bound<'py, PyArray2<f64>>, c: usize| a.reshape([n, NX, c]);
     Ok((shape(jx, NX)?, shape(ju, NU)?, shape(jw, NW)?))
 }
@@ -277,26 +289,10 @@ fn jacobian_values<'py>(
 ) -> PyResult<[Bound<'py, PyArray2<f64>>; 3]> {
     let (xs, us, ws, p) = batch(&x, &u, &w, &p)?;
     let n = xs.len();
-    let (vx, vu, vw) = (
-        output::<{ fused::JAC_X_NNZ }>(py, n),
-        output::<{ fused::JAC_U_NNZ }>(py, n),
-        output::<{ fused::JAC_W_NNZ }>(py, n),
-    );
-    {
-        let (mut jx, mut ju, mut jw) = (writable(&vx)?, writable(&vu)?, writable(&vw)?);
-        let (jx, _) = jx.as_slice_mut()?.as_chunks_mut::<{ fused::JAC_X_NNZ }>();
-        let (ju, _) = ju.as_slice_mut()?.as_chunks_mut::<{ fused::JAC_U_NNZ }>();
-        let (jw, _) = jw.as_slice_mut()?.as_chunks_mut::<{ fused::JAC_W_NNZ }>();
-        py.detach(|| {
-            let mut xdot = [0.0; NX];
-            for k in 0..n {
-                fused::rhs_and_jacobians(
-                    t, &xs[k], &us[k], &ws[k], &p, &mut xdot, &mut jx[k], &mut ju[k], &mut jw[k],
-                );
-            }
-        });
-    }
-    Ok([vx, vu, vw])
+    fill3(py, n, |k, jx, ju, jw| {
+        let mut xdot = [0.0; NX];
+        fused::rhs_and_jacobians(t, &xs[k], &us[k], &ws[k], &p, &mut xdot, jx, ju, jw);
+    })
 }
 
 /// What a run gives back to Python: plain data, made without the GIL.
@@ -375,7 +371,6 @@ fn run_scenario(
         Some(e) if e.kind() == Kind::Interrupted => Status::Interrupted(e.to_string()),
         Some(e) => Status::Failed(e.to_string()),
     };
-    let history = &outcome.history;
     let record = RunRecord {
         program: "dfacs (Python)",
         version: env!("CARGO_PKG_VERSION"),
@@ -383,15 +378,7 @@ fn run_scenario(
         origin,
         status,
         scenario: &resolved,
-        work: Work {
-            rows: history.t.len(),
-            end_time: history.t.last().copied().unwrap_or(0.0),
-            rhs_evaluations: outcome.stats.rhs_evaluations,
-            accepted_steps: outcome.stats.accepted,
-            rejected_steps: outcome.stats.rejected,
-            control_samples: outcome.samples,
-            wall_seconds: wall.as_secs_f64(),
-        },
+        work: Work::of(&outcome, wall),
         warnings: &warnings,
         files: Vec::new(),
         columns: dfacs_io::output::columns(),

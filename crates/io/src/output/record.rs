@@ -4,10 +4,11 @@
 
 use std::io::{self, Write};
 use std::path::Path;
+use std::time::Duration;
 
 use serde::Serialize;
 
-use dfacs_core::simulate::{History, gap_exits};
+use dfacs_core::simulate::{History, Outcome, gap_exits};
 
 use super::write_atomic;
 use crate::AXES;
@@ -63,6 +64,22 @@ pub struct Work {
     pub rejected_steps: u64,
     pub control_samples: u64,
     pub wall_seconds: f64,
+}
+
+impl Work {
+    /// The work of a run that took `wall`.
+    pub fn of(outcome: &Outcome, wall: Duration) -> Self {
+        let history = &outcome.history;
+        Work {
+            rows: history.t.len(),
+            end_time: history.t.last().copied().unwrap_or(0.0),
+            rhs_evaluations: outcome.stats.rhs_evaluations,
+            accepted_steps: outcome.stats.accepted,
+            rejected_steps: outcome.stats.rejected,
+            control_samples: outcome.samples,
+            wall_seconds: wall.as_secs_f64(),
+        }
+    }
 }
 
 /// A file of the run folder.
