@@ -94,18 +94,16 @@ def _params(params: Optional[Params]) -> Array:
 
 
 def _batch(x: npt.ArrayLike, u: Optional[npt.ArrayLike], w: Optional[npt.ArrayLike]):
+    """x as (N, NX) rows, u and w as one row for all states or one each:
+    contiguous float64, copied only where the caller's arrays are not."""
     xs = np.asarray(x, dtype=np.float64)
     single = xs.ndim == 1
-    xs = np.atleast_2d(xs)
-    n = xs.shape[0]
 
-    def rows(v: Optional[npt.ArrayLike], size: int) -> Array:
-        if v is None:
-            return np.zeros((n, size))
-        a = np.atleast_2d(np.asarray(v, dtype=np.float64))
-        return np.broadcast_to(a, (n, a.shape[1])) if a.shape[0] == 1 else a
+    def rows(v: Optional[npt.ArrayLike], zero: Array) -> Array:
+        a = zero if v is None else np.asarray(v, dtype=np.float64)
+        return np.ascontiguousarray(np.atleast_2d(a))
 
-    return single, np.ascontiguousarray(xs), np.ascontiguousarray(rows(u, NU)), np.ascontiguousarray(rows(w, NW))
+    return single, np.ascontiguousarray(np.atleast_2d(xs)), rows(u, _ZERO_U), rows(w, _ZERO_W)
 
 
 def nominal_state(params: Optional[Params] = None) -> Array:

@@ -146,9 +146,24 @@ fn nominal_state<'py>(
         .into_pyarray(py))
 }
 
-/// The rows of a batch call, checked and borrowed: x (N, NX), u (N, NU),
-/// w (N, NW) with one row each per state, and p (NP).
-type Batch<'a> = (&'a [[f64; NX]], &'a [[f64; NU]], &'a [[f64; NW]], [f64; NP]);
+/// The rows of a batch call, checked and borrowed: x (N, NX), u and w one
+/// row for every state or one each (`u(k)`, `w(k)`), and p (NP).
+struct Batch<'a> {
+    xs: &'a [[f64; NX]],
+    us: &'a [[f64; NU]],
+    ws: &'a [[f64; NW]],
+    p: [f64; NP],
+}
+
+impl Batch<'_> {
+    fn u(&self, k: usize) -> &[f64; NU] {
+        &self.us[if self.us.len() == 1 { 0 } else { k }]
+    }
+
+    fn w(&self, k: usize) -> &[f64; NW] {
+        &self.ws[if self.ws.len() == 1 { 0 } else { k }]
+    }
+}
 
 fn batch<'a>(
     x: &'a PyReadonlyArray2<'_, f64>,
@@ -162,10 +177,15 @@ fn batch<'a>(
         rows::<NW>("w", w)?,
     );
     let p = row::<NP>("params", p.as_slice()?)?;
-    if us.len() != xs.len() || ws.len() != xs.len() {
-        return Err(value_error("x, u and w: one row each per state"));
+    for (field, n) in [("u", us.len()), ("w", ws.len())] {
+        if n != 1 && n != xs.len() {
+            return Err(value_error(format!(
+                "{field}: one row for every state or one per state ({}), got {n}",
+                xs.len()
+            )));
+        }
     }
-    Ok((xs, us, ws, p))
+    Ok(Batch { xs, us, ws, p })
 }
 
 /// A new array's write access (numpy's borrow check cannot refuse it).
@@ -221,10 +241,10 @@ fn rhs<'py>(
     w: PyReadonlyArray2<'_, f64>,
     p: PyReadonlyArray1<'_, f64>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let (xs, us, ws, p) = batch(&x, &u, &w, &p)?;
-    let out = output::<NX>(py, xs.len());
+    let b = batch(&x, &u, &w, &p)?;
+    let out = output::<NX>(py, b.xs.len());
     fill(py, &out, |k, xdot: &mut [f64; NX]| {
-        dfacs_generated::rhs(t, &xs[k], &us[k], &ws[k], &p, xdot);
+        dfacs_generated::rhs(t, &b.xs[k], b.u(k), b.w(k), &b.p, xdot);
     })?;
     Ok(out)
 }
@@ -245,14 +265,14 @@ fn jacobians<'py>(
     w: PyReadonlyArray2<'_, f64>,
     p: PyReadonlyArray1<'_, f64>,
 ) -> PyResult<Jacobians<'py>> {
-    let (xs, us, ws, p) = batch(&x, &u, &w, &p)?;
-    let n = xs.len();
-    let params = Params::from_flat(&p);
+    let b = batch(&x, &u, &w, &p)?;
+    let n = b.xs.len();
+    let params = Params::from_flat(&b.p);
     let [jx, ju, jw] = fill3(
         py,
         n,
         |k, jx: &mut [f64; NX * NX], ju: &mut [f64; NX * NU], jw: &mut [f64; NX * NW]| {
-            let jac = Model::Generated.jacobians(t, &xs[k], &us[k], &ws[k], &params);
+            let jac = Model::Generated.jacobians(t, &b.xs[k], b.u(k), b.w(k), &params);
             // Row-major: the transpose's column-major storage.
             jx.copy_from_slice(jac.x.transpose().as_slice());
             ju.copy_from_slice(jac.u.transpose().as_slice());
@@ -287,11 +307,11 @@ fn jacobian_values<'py>(
     w: PyReadonlyArray2<'_, f64>,
     p: PyReadonlyArray1<'_, f64>,
 ) -> PyResult<[Bound<'py, PyArray2<f64>>; 3]> {
-    let (xs, us, ws, p) = batch(&x, &u, &w, &p)?;
-    let n = xs.len();
+    let b = batch(&x, &u, &w, &p)?;
+    let n = b.xs.len();
     fill3(py, n, |k, jx, ju, jw| {
         let mut xdot = [0.0; NX];
-        fused::rhs_and_jacobians(t, &xs[k], &us[k], &ws[k], &p, &mut xdot, jx, ju, jw);
+        fused::rhs_and_jacobians(t, &b.xs[k], b.u(k), b.w(k), &b.p, &mut xdot, jx, ju, jw);
     })
 }
 

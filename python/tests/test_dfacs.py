@@ -58,6 +58,11 @@ def test_a_batch_equals_its_rows_bit_for_bit():
     assert jx.shape == (50, dfacs.NX, dfacs.NX) and ju.shape == (50, dfacs.NX, dfacs.NU)
     one = dfacs.jacobians(0.0, xs[3], us[3])
     assert np.array_equal(jx[3], one[0]) and np.array_equal(jw[3], one[2])
+    # One u for every state is that u in each row.
+    shared = dfacs.rhs(0.0, xs, us[7])
+    assert np.array_equal(shared, dfacs.rhs(0.0, xs, np.tile(us[7], (50, 1))))
+    with pytest.raises(ValueError, match=r"^u: one row for every state or one per state \(50\), got 2$"):
+        dfacs.rhs(0.0, xs, us[:2])
 
 
 @pytest.mark.skipif(not os.path.exists(DFACS), reason="needs target/release/dfacs")
