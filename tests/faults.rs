@@ -239,7 +239,7 @@ fn an_interrupt_stops_the_run_and_leaves_it_marked_incomplete() {
     let scenario = dir.path().join("long.toml");
     fs::write(&scenario, text).expect("written");
     let run = dir.path().join("run");
-    let child = Command::new(env!("CARGO_BIN_EXE_dfacs"))
+    let child = common::with_default_signals(&mut Command::new(env!("CARGO_BIN_EXE_dfacs")))
         .args([
             "simulate",
             path(&scenario),

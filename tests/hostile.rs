@@ -49,7 +49,7 @@ fn finish(mut child: Child, limit: Duration, what: &str) -> Output {
 }
 
 fn spawn(args: &[&str]) -> Child {
-    Command::new(DFACS)
+    common::with_default_signals(&mut Command::new(DFACS))
         .args(args)
         .stdin(Stdio::null())
         .stdout(Stdio::piped())

@@ -251,7 +251,10 @@ def test_ctrl_c_stops_a_long_simulate():
 
     # 1e7 RK4 steps of free flight: tens of seconds.
     code = (
-        "import dfacs, sys\n"
+        # SIGINT may be inherited as ignored (a CI script started with &):
+        # the child takes Python's own handler, as an interactive one has.
+        "import dfacs, signal, sys\n"
+        "signal.signal(signal.SIGINT, signal.default_int_handler)\n"
         "print('running', flush=True)\n"
         "try:\n"
         "    dfacs.simulate('name = \"long\"\\nspan = 1.0e5\\noutput_interval = 100.0\\n'\n"

@@ -327,3 +327,21 @@ pub fn dfacs_with_stdin(args: &[&str], input: &str) -> std::process::Output {
 pub fn path(p: &std::path::Path) -> &str {
     p.to_str().expect("UTF-8 path")
 }
+
+/// `cmd` with its child started at the default dispositions of SIGINT and
+/// SIGQUIT, whatever this test inherited: a script that starts CI with `&`
+/// ignores both, and `dfacs` rightly keeps a signal it inherits as ignored,
+/// so a test that sends one must not pass the ignoring on.
+#[allow(unsafe_code, reason = "pre_exec runs in the forked child")]
+pub fn with_default_signals(cmd: &mut std::process::Command) -> &mut std::process::Command {
+    use std::os::unix::process::CommandExt;
+    // SAFETY: the closure runs in the child between fork and exec and calls
+    // only signal(2), which is async-signal-safe, and allocates nothing.
+    unsafe {
+        cmd.pre_exec(|| {
+            libc::signal(libc::SIGINT, libc::SIG_DFL);
+            libc::signal(libc::SIGQUIT, libc::SIG_DFL);
+            Ok(())
+        })
+    }
+}
