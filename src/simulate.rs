@@ -6,12 +6,12 @@ use std::time::{Duration, Instant};
 
 use dfacs_analysis::closed_loop::{ControllerRecord, analyse, excursions};
 use dfacs_analysis::control::design::Design;
+use dfacs_core::Kind;
 use dfacs_core::residual::ResidualLog;
 use dfacs_core::simulate::{
     ControlInput, Outcome, Sample, SampledNoise, Simulation, simulate_until,
 };
 use dfacs_core::state::State;
-use dfacs_core::{Classified, Kind};
 use dfacs_io::AXES;
 use dfacs_io::closed_loop::{write_controller, write_log, write_spectra};
 use dfacs_io::input;
@@ -149,11 +149,7 @@ pub fn run(args: &SimulateArgs) -> Result<(), Failure> {
     let wall = started.elapsed();
 
     let warnings = run_warnings(&resolved, &outcome.history);
-    let status = match &outcome.error {
-        None => Status::Complete,
-        Some(e) if e.kind() == Kind::Interrupted => Status::Interrupted(e.to_string()),
-        Some(e) => Status::Failed(e.to_string()),
-    };
+    let status = Status::of(outcome.error.as_ref());
     let files = Files {
         folder: &folder,
         origin: &origin,

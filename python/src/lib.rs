@@ -386,11 +386,7 @@ fn run_scenario(
     let outcome = simulate_until(sim, &mut |_| {}, stop);
     let wall = started.elapsed();
     let warnings = run_warnings(&resolved, &outcome.history);
-    let status = match &outcome.error {
-        None => Status::Complete,
-        Some(e) if e.kind() == Kind::Interrupted => Status::Interrupted(e.to_string()),
-        Some(e) => Status::Failed(e.to_string()),
-    };
+    let status = Status::of(outcome.error.as_ref());
     let record = RunRecord {
         program: "dfacs (Python)",
         version: env!("CARGO_PKG_VERSION"),

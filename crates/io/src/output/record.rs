@@ -8,7 +8,8 @@ use std::time::Duration;
 
 use serde::Serialize;
 
-use dfacs_core::simulate::{History, Outcome, gap_exits};
+use dfacs_core::simulate::{History, Outcome, RunError, gap_exits};
+use dfacs_core::{Classified, Kind};
 
 use super::write_atomic;
 use crate::AXES;
@@ -52,6 +53,17 @@ pub enum Status {
     Failed(String),
     /// Stopped by an interrupt; the history ends at the last output before.
     Interrupted(String),
+}
+
+impl Status {
+    /// How a run that stopped with `error` (or ran to its end) ended.
+    pub fn of(error: Option<&RunError>) -> Self {
+        match error {
+            None => Status::Complete,
+            Some(e) if e.kind() == Kind::Interrupted => Status::Interrupted(e.to_string()),
+            Some(e) => Status::Failed(e.to_string()),
+        }
+    }
 }
 
 /// Work and time of a run.
