@@ -10,6 +10,8 @@
 //!   times, faults, a stop flag and a progress callback);
 //! - [`noise`], [`residual`]: seeded held noise and the test masses'
 //!   residual accelerations at each control sample;
+//! - [`shaped_noise`]: seeded coloured noise following an ASD table, by a
+//!   recursive shaping filter;
 //! - [`validation`]: the paper's two-path validation, as numbers;
 //! - the physics, re-exported from `dfacs-physics`: [`params`], [`state`],
 //!   [`blocks`], [`rotation`], [`frames`], [`gravity`], [`forces`],
@@ -21,6 +23,7 @@ pub mod model;
 pub mod noise;
 pub mod plant;
 pub mod residual;
+pub mod shaped_noise;
 pub mod simulate;
 pub mod validation;
 
