@@ -2,10 +2,13 @@
 //! synthesis ([`linear`]: linearisation, the reduced and discrete forms,
 //! modal analysis), the closed-loop controller designed on them
 //! ([`control`]: LQG, discrete Riccati, margins, the sampled law), spectra
-//! ([`spectrum`]: Welch) and the figures of a closed-loop run
-//! ([`closed_loop`]). Numbers only: no files, no printing.
+//! ([`spectrum`]: Welch), their compliance with a shaped requirement
+//! allowing for the estimate's scatter ([`compliance`]) and the figures of
+//! a closed-loop run ([`closed_loop`]). Numbers only: no files, no
+//! printing.
 
 pub mod closed_loop;
+pub mod compliance;
 pub mod control;
 pub mod linear;
 pub mod spectrum;
