@@ -146,6 +146,51 @@ mod tests {
         );
     }
 
+    /// Shaped noise (LISA-like, steep below 0.4 mHz) against its filter's
+    /// exact response: with M averaged half-overlapping Hann segments a
+    /// Welch bin's relative standard error is sqrt((1 + 1/18) / M) (about
+    /// 1/sqrt(M)); each bin is held to 5 of those, and the mean over the B
+    /// bins to 5 of its own (adjacent bins correlate by 4/9 and 1/36, so
+    /// the mean's error is sqrt(1.94 / B) of a bin's). The lowest 16 bins,
+    /// where the window's leakage of the steep part biases Welch, are left
+    /// out.
+    #[test]
+    fn shaped_noise_has_its_response() {
+        use dfacs_core::shaped_noise::{AsdTable, ShapedNoise};
+        let points: Vec<[f64; 2]> = (0..60)
+            .map(|i| {
+                let f = 1e-6 * 10f64.powf(f64::from(i) / 59.0 * 5.5);
+                [
+                    f,
+                    3e-15 * (1.0 + (4e-4 / f).powi(2)) / (1.0 + (1e-5 / f).powi(2)),
+                ]
+            })
+            .collect();
+        let (fs, segment) = (1.0, 4096);
+        let mut noise = ShapedNoise::new(&AsdTable::new(&points).unwrap(), fs, 9).unwrap();
+        // A warm-up of eight time constants of the lowest corner.
+        (0..1 << 17).for_each(|_| {
+            noise.sample();
+        });
+        let x: Vec<f64> = (0..1 << 20).map(|_| noise.sample()).collect();
+        let s = welch(&x, fs, segment).unwrap();
+        let bin_error = ((1.0 + 1.0 / 18.0) / s.segments as f64).sqrt();
+        let ratios: Vec<f64> = s.frequency[16..s.frequency.len() - 2]
+            .iter()
+            .zip(&s.asd[16..])
+            .map(|(f, a)| (a / noise.response(*f)).powi(2))
+            .collect();
+        for (k, r) in ratios.iter().enumerate() {
+            assert!((r - 1.0).abs() < 5.0 * bin_error, "bin {}: {r}", k + 16);
+        }
+        let mean = ratios.iter().sum::<f64>() / ratios.len() as f64;
+        let mean_error = bin_error * (1.94 / ratios.len() as f64).sqrt();
+        assert!(
+            (mean - 1.0).abs() < 5.0 * mean_error,
+            "mean {mean}, error {mean_error}"
+        );
+    }
+
     #[test]
     fn bad_input_is_refused() {
         assert!(matches!(
