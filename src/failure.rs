@@ -8,6 +8,9 @@ use dfacs_core::{Classified, Kind};
 
 /// Exit status of refused input.
 pub const BAD_INPUT: u8 = 2;
+/// Exit status of a complete run that breaks its requirement, with
+/// `--fail-on-violation`.
+pub const VIOLATION: u8 = 3;
 /// Exit status of a run stopped by a signal without a number on record
 /// (SIGINT's, as a shell reports it).
 pub const INTERRUPTED: u8 = 130;
@@ -18,6 +21,8 @@ pub const INTERRUPTED: u8 = 130;
 pub struct Failure {
     pub kind: Kind,
     pub message: String,
+    /// A complete run that broke its requirement ([`VIOLATION`]).
+    pub violation: bool,
 }
 
 impl Failure {
@@ -25,6 +30,15 @@ impl Failure {
         Self {
             kind,
             message: message.into(),
+            violation: false,
+        }
+    }
+
+    /// A complete run that breaks its requirement (exit status 3).
+    pub fn violation(message: impl Into<String>) -> Self {
+        Self {
+            violation: true,
+            ..Self::failed(message)
         }
     }
 
@@ -55,6 +69,9 @@ impl Failure {
     /// The process exit status: 128 + the signal's number for a run a
     /// signal stopped.
     pub fn exit_code(&self) -> u8 {
+        if self.violation {
+            return VIOLATION;
+        }
         match self.kind {
             Kind::Input => BAD_INPUT,
             Kind::Failure => 1,

@@ -3,12 +3,14 @@
 use core::fmt;
 use std::path::{Path, PathBuf};
 
+use dfacs_analysis::control::sensors::Sensors;
 use dfacs_analysis::linear::discrete::{self, Discrete};
 use dfacs_analysis::linear::modes::{self, Behaviour, Mode};
 use dfacs_analysis::linear::{Linearization, OperatingPoint, Signal, linearize};
 use dfacs_core::params::Params;
-use dfacs_io::linear as export;
+use dfacs_io::linear::{self as export, Sensing};
 use dfacs_io::output;
+use dfacs_io::scenario::Law;
 
 use crate::failure::Failure;
 
@@ -32,16 +34,40 @@ pub struct LinearizeArgs {
     /// No report on stdout (the files are written as usual).
     #[arg(long, short)]
     pub quiet: bool,
+    /// Linearise the scenario's design model (`[design.params]` over its
+    /// `[params]`) rather than its truth.
+    #[arg(long)]
+    pub design: bool,
 }
 
-/// The parameters of the scenario at `path`, applied to the Taiji default
-/// and validated.
-fn load_params(path: &Path) -> Result<Params<f64>, Failure> {
+/// A scenario's sensors and computation delay.
+type Loop = (Sensors, usize);
+
+/// The parameters of the scenario at `path` (applied to the Taiji default
+/// and validated; its `[design.params]` over them with `design`), and the
+/// sensors and delays of its `[controller]`, if it has one.
+fn load(path: &Path, design: bool) -> Result<(Params<f64>, Option<Loop>), Failure> {
     let (origin, scenario) = crate::simulate::read(Some(path))?;
-    scenario
+    let params = scenario
         .params
         .apply(&Params::taiji())
-        .map_err(|e| Failure::input(format!("{origin}: params: {e}")))
+        .map_err(|e| Failure::input(format!("{origin}: params: {e}")))?;
+    if scenario.controller.is_none() {
+        if design {
+            return Err(Failure::input(format!(
+                "--design: {origin} has no [controller] to design"
+            )));
+        }
+        return Ok((params, None));
+    }
+    let (_, inputs) = scenario
+        .resolve(&origin, crate::simulate::folder_of(Some(path)))
+        .map_err(|e| Failure::input(e.to_string()))?;
+    let Law::Loop(spec) = inputs.law else {
+        return Ok((params, None));
+    };
+    let params = if design { spec.design_params } else { params };
+    Ok((params, Some((spec.sensors, spec.computation_delay))))
 }
 
 /// Writes one file of the output folder.
@@ -73,9 +99,14 @@ fn compute(args: &LinearizeArgs) -> Result<Report, Failure> {
     std::fs::create_dir_all(&args.output)
         .and_then(|()| output::check_writable(&args.output.join("linear.json")))
         .map_err(|e| Failure::input(format!("cannot write {}: {e}", args.output.display())))?;
-    let params = match &args.scenario {
-        Some(path) => load_params(path)?,
-        None => Params::taiji(),
+    let (params, sensors) = match &args.scenario {
+        Some(path) => load(path, args.design)?,
+        None if args.design => {
+            return Err(Failure::input(
+                "--design needs a scenario with a [controller]",
+            ));
+        }
+        None => (Params::taiji(), None),
     };
     if !args.t0.is_finite() {
         return Err(Failure::input(format!(
@@ -91,12 +122,25 @@ fn compute(args: &LinearizeArgs) -> Result<Report, Failure> {
     })?;
     let modes = modes::analyse(&lin.reduced, &modes::dofs(&params))
         .map_err(|e| Failure::failed(format!("modal analysis: {e}")))?;
+    let sensing = match &sensors {
+        None => Sensing::states(&lin),
+        Some((sensors, computation_delay)) => Sensing {
+            c: sensors.matrix(&(0..lin.reduced.a.nrows()).collect::<Vec<_>>()),
+            outputs: sensors.outputs(),
+            delays: sensors.delays(),
+            computation_delay: *computation_delay,
+        },
+    };
     let writers: [(&str, WriteFile<'_>); 4] = [
         ("linear.json", &|p| {
-            export::write_json(p, &lin, &discrete, &modes)
+            export::write_json(p, &lin, &discrete, &modes, &sensing)
         }),
-        ("linear.npz", &|p| export::write_npz(p, &lin, &discrete)),
-        ("linear.mat", &|p| export::write_mat(p, &lin, &discrete)),
+        ("linear.npz", &|p| {
+            export::write_npz(p, &lin, &discrete, &sensing)
+        }),
+        ("linear.mat", &|p| {
+            export::write_mat(p, &lin, &discrete, &sensing)
+        }),
         ("dfacs_ss.m", &export::write_dfacs_ss),
     ];
     let mut files = Vec::new();

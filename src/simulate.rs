@@ -4,21 +4,24 @@
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-use dfacs_analysis::closed_loop::{ControllerRecord, analyse, excursions};
-use dfacs_analysis::control::design::Design;
+use dfacs_analysis::closed_loop::{analyse, excursions};
 use dfacs_core::Kind;
 use dfacs_core::residual::ResidualLog;
 use dfacs_core::simulate::{
-    ControlInput, Outcome, Sample, SampledNoise, Simulation, simulate_until,
+    ControlInput, History, Outcome, Sample, SampledNoise, Simulation, simulate_until,
 };
 use dfacs_core::state::State;
 use dfacs_io::AXES;
-use dfacs_io::closed_loop::{write_controller, write_log, write_spectra};
+use dfacs_io::closed_loop::{
+    LoopRecord, write_compliance, write_controller, write_log, write_spectra,
+};
+use dfacs_io::controller_file;
 use dfacs_io::input;
-use dfacs_io::output::{self, FileNote, RunFolder, RunRecord, Status, Work, run_warnings};
+use dfacs_io::loop_spec::{Judged, RequirementSpec};
+use dfacs_io::output::{self, FileNote, RunFolder, RunRecord, Status, Table, Work, run_warnings};
 use dfacs_io::plots;
 use dfacs_io::scenario::{
-    DisturbanceSpec, Law, MAX_SCENARIO_BYTES, Resolved, Scenario, TAIJI_DEFAULT_TOML,
+    DisturbanceSpec, FlownLoop, Law, MAX_SCENARIO_BYTES, Resolved, Scenario, TAIJI_DEFAULT_TOML,
 };
 
 use crate::failure::Failure;
@@ -36,6 +39,16 @@ pub struct SimulateArgs {
     /// No progress bar and no summary (warnings and errors still go to stderr).
     #[arg(long, short)]
     pub quiet: bool,
+    /// Also write `samples.npz`: t, x, u, w and the controller's telemetry
+    /// at every control sample (checked before the run against
+    /// `[limits] per_sample_bytes`).
+    #[arg(long)]
+    pub per_sample: bool,
+    /// Exit with status 3 when a complete closed-loop run breaks its
+    /// requirement (compliance.json's `pass` is false); the folder is
+    /// written in full either way.
+    #[arg(long)]
+    pub fail_on_violation: bool,
 }
 
 /// `dfacs scenario`.
@@ -58,7 +71,7 @@ pub fn scenario(args: &ScenarioArgs) -> Result<(), Failure> {
     };
     let (origin, scenario) = read(Some(path))?;
     let (resolved, inputs) = scenario
-        .resolve(&origin)
+        .resolve(&origin, folder_of(Some(path)))
         .map_err(|e| Failure::input(e.to_string()))?;
     let period = inputs.law.period();
     control_input(inputs.law, &resolved, &origin)?;
@@ -84,13 +97,19 @@ pub(crate) fn read(path: Option<&Path>) -> Result<(String, Scenario), Failure> {
     Ok((origin, scenario))
 }
 
-/// The control input the driver flies, and the design behind an LQG law;
-/// a design that fails is a scenario the linear model refuses.
+/// The folder a scenario's files are found from: its own, or the current
+/// one for the embedded default.
+pub(crate) fn folder_of(path: Option<&Path>) -> &Path {
+    path.and_then(Path::parent).unwrap_or(Path::new(""))
+}
+
+/// The control input the driver flies, and the loop behind a
+/// `[controller]`; a design or loop that fails is a scenario refused.
 fn control_input(
     law: Law,
     resolved: &Resolved,
     origin: &str,
-) -> Result<(ControlInput, Option<Design>), Failure> {
+) -> Result<(ControlInput, Option<FlownLoop>), Failure> {
     law.into_control(&resolved.params)
         .map_err(|e| Failure::input(format!("{origin}: controller: {e}")))
 }
@@ -102,9 +121,9 @@ pub fn run(args: &SimulateArgs) -> Result<(), Failure> {
     let stop = crate::signals::install()?;
     let (origin, scenario) = read(args.scenario.as_deref())?;
     let (resolved, inputs) = scenario
-        .resolve(&origin)
+        .resolve(&origin, folder_of(args.scenario.as_deref()))
         .map_err(|e| Failure::input(e.to_string()))?;
-    let (control, design) = control_input(inputs.law, &resolved, &origin)?;
+    let (control, flown) = control_input(inputs.law, &resolved, &origin)?;
     let dir = args
         .output
         .clone()
@@ -114,12 +133,27 @@ pub fn run(args: &SimulateArgs) -> Result<(), Failure> {
     let mut noise = inputs.noise;
     // One entry per control sample, bounded by the scenario's limits.
     #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
-    let samples = design
+    let samples = flown
         .as_ref()
-        .map_or(0, |d| (resolved.span / d.spec.sample_period) as usize + 2);
+        .map_or(0, |f| (resolved.span / f.controller.ts) as usize + 2);
     let mut residual = ResidualLog::with_capacity(samples);
+    let width = flown.as_ref().map_or(0, |f| f.telemetry.width());
+    let mut per_sample = if args.per_sample {
+        Some(sample_log(&resolved, flown.as_ref(), samples, width)?)
+    } else {
+        None
+    };
     let params = &resolved.params;
-    let mut log_sample = |s: &Sample<'_>| residual.record(s, params);
+    let mut log_sample = |s: &Sample<'_>| {
+        residual.record(s, params);
+        if let Some(log) = per_sample.as_mut() {
+            log.t.push(s.t);
+            log.x.push(*s.x);
+            log.u.push(*s.u);
+            log.w.push(*s.w);
+            log.telemetry.extend_from_slice(s.telemetry);
+        }
+    };
     let sim = Simulation {
         params: &resolved.params,
         x0: inputs.x0,
@@ -129,10 +163,10 @@ pub fn run(args: &SimulateArgs) -> Result<(), Failure> {
         control,
         disturbances: &inputs.disturbances,
         noise: noise.as_mut().map(|n| n as &mut dyn SampledNoise),
-        on_sample: design
+        on_sample: flown
             .is_some()
             .then_some(&mut log_sample as &mut dyn FnMut(&Sample<'_>)),
-        record_inputs: false,
+        record_inputs: true,
     };
     let started = Instant::now();
     let bar = Progress::new(&resolved.name, args.quiet);
@@ -158,11 +192,17 @@ pub fn run(args: &SimulateArgs) -> Result<(), Failure> {
         warnings: &warnings,
         wall,
     };
-    let written = files.write(&status, design.as_ref(), &residual);
+    let mut written = files.write(&status, flown.as_ref(), &residual, inputs.judged.as_ref());
+    if let (Some(log), Ok(_)) = (&per_sample, &written) {
+        let table = Table::new(log, flown.as_ref().map(|f| &f.telemetry));
+        if let Err(e) = table.write_npz(&folder.path("samples.npz")) {
+            written = Err(e.into());
+        }
+    }
     for w in &warnings {
         crate::failure::report("warning", w);
     }
-    let closed_loop = match written {
+    let (closed_loop, pass) = match written {
         Ok(summary) => summary,
         Err(e) => {
             let why = format!("cannot write {e}");
@@ -202,6 +242,12 @@ pub fn run(args: &SimulateArgs) -> Result<(), Failure> {
             summary(&origin, &resolved, &outcome, &warnings, wall, &dir)
         ))?;
     }
+    if args.fail_on_violation && pass == Some(false) {
+        return Err(Failure::violation(format!(
+            "the run breaks its requirement: see {}",
+            dir.join("compliance.json").display()
+        )));
+    }
     Ok(())
 }
 
@@ -209,26 +255,38 @@ pub fn run(args: &SimulateArgs) -> Result<(), Failure> {
 /// is long enough for one); returns the summary lines.
 fn write_closed_loop(
     dir: &Path,
-    design: &Design,
+    flown: &FlownLoop,
     log: &ResidualLog,
     gap: &[f64; 3],
-) -> Result<String, Box<dyn std::error::Error>> {
+    requirement: (&RequirementSpec, &Judged),
+) -> Result<(String, Option<bool>), Box<dyn std::error::Error>> {
     use std::fmt::Write as _;
-    let record = ControllerRecord::new(design);
+    let record = LoopRecord::new(flown)?;
     write_controller(&dir.join("controller.json"), &record)?;
+    controller_file::write_npz(&dir.join("controller.npz"), &flown.controller)?;
     write_log(&dir.join("residual.npz"), log)?;
     let mut summary = String::new();
-    let largest = design.closed_loop.last().map_or(0.0, |z| z.norm());
-    writeln!(
-        summary,
-        "  LQG: {} closed-loop poles, largest modulus {largest:.6}",
-        design.closed_loop.len()
-    )?;
-    if let Some(((pm, pm_loop), (gm, gm_loop))) = record.worst_margins() {
+    let figures = [
+        (
+            "design model",
+            record.design.as_ref().map(|d| &d.on_design_model),
+        ),
+        ("truth model", record.flown.as_ref()),
+    ];
+    for (model, figures) in figures {
+        let Some(figures) = figures else { continue };
         writeln!(
             summary,
-            "  smallest margins: phase {pm:.1} deg ({pm_loop}), gain {gm:.1} dB ({gm_loop})"
+            "  loop on the {model}: {} closed-loop poles, largest modulus {:.6}",
+            figures.closed_loop_poles.len(),
+            figures.largest_modulus
         )?;
+        if let Some(((pm, pm_loop), (gm, gm_loop))) = figures.worst_margins() {
+            writeln!(
+                summary,
+                "    smallest margins: phase {pm:.1} deg ({pm_loop}), gain {gm:.1} dB ({gm_loop})"
+            )?;
+        }
     }
     for (tm, e) in excursions(log, gap).iter().enumerate() {
         writeln!(
@@ -242,23 +300,74 @@ fn write_closed_loop(
             AXES[e.axis]
         )?;
     }
-    let rate = 1.0 / design.spec.sample_period;
-    match analyse(log, rate) {
+    let rate = 1.0 / flown.controller.ts;
+    let (spec, judged) = requirement;
+    let pass = match analyse(log, rate, &judged.requirement, &judged.axes, judged.alpha) {
         Ok(report) => {
-            write_spectra(&dir.join("asd.csv"), &report)?;
-            plots::asd::write_plot(dir, &report)?;
-            let line = |name: &str, b: &dfacs_analysis::closed_loop::BandFigures| {
-                format!(
-                    "  TM1 {name} ASD over 0.1-30 mHz: median {:.2}x, largest {:.2}x the requirement (at {:.2e} Hz)\n",
-                    b.median_ratio, b.max_ratio, b.at_hz
-                )
-            };
-            summary += &line("residual", &report.total_band);
-            summary += &line("coupling", &report.coupling_band);
+            write_compliance(&dir.join("compliance.json"), &report, spec, rate)?;
+            write_spectra(&dir.join("asd.csv"), &report, &judged.requirement)?;
+            plots::asd::write_plot(dir, &report, &judged.requirement)?;
+            for a in &report.axes {
+                let v = &a.verdict;
+                writeln!(
+                    summary,
+                    "  TM{} {} residual acceleration: {}, worst {:.2}x the requirement at {:.2e} Hz",
+                    a.test_mass,
+                    AXES[a.axis],
+                    if v.pass { "pass" } else { "FAIL" },
+                    v.worst_ratio,
+                    v.worst_at_hz
+                )?;
+            }
+            writeln!(
+                summary,
+                "  requirement {} (pass probability of a run like this one {:.3})",
+                if report.pass() { "met" } else { "NOT met" },
+                report.pass_probability()
+            )?;
+            Some(report.pass())
         }
-        Err(e) => writeln!(summary, "  no spectrum: {e}")?,
+        Err(e) => {
+            writeln!(summary, "  no spectrum: {e}")?;
+            None
+        }
+    };
+    Ok((summary, pass))
+}
+
+/// The per-sample log's room: `samples` rows of t, x, u, w and `width`
+/// telemetry values, refused before the run beyond the scenario's bound.
+fn sample_log(
+    resolved: &Resolved,
+    flown: Option<&FlownLoop>,
+    samples: usize,
+    width: usize,
+) -> Result<History, Failure> {
+    use dfacs_core::state::{NU, NW, NX};
+    if flown.is_none() {
+        return Err(Failure::input(
+            "--per-sample: the run has no [controller] whose samples to log",
+        ));
     }
-    Ok(summary)
+    #[allow(clippy::cast_precision_loss)]
+    let bytes = (samples * 8 * (1 + NX + NU + NW + width)) as f64;
+    let limit = resolved.limits.per_sample_bytes;
+    if bytes > limit {
+        return Err(Failure::input(format!(
+            "--per-sample: {samples} samples of {} values need {:.2e} bytes, more than \
+             limits.per_sample_bytes = {limit:e}; raise it in [limits] or shorten the span",
+            1 + NX + NU + NW + width,
+            bytes
+        )));
+    }
+    Ok(History {
+        t: Vec::with_capacity(samples),
+        x: Vec::with_capacity(samples),
+        u: Vec::with_capacity(samples),
+        w: Vec::with_capacity(samples),
+        telemetry: Vec::with_capacity(samples * width),
+        telemetry_width: width,
+    })
 }
 
 /// A folder name from a scenario name: letters, digits, `-`, `_`, `.`.
@@ -297,23 +406,29 @@ impl Files<'_> {
     fn write(
         &self,
         status: &Status,
-        design: Option<&Design>,
+        flown: Option<&FlownLoop>,
         residual: &ResidualLog,
-    ) -> Result<String, Box<dyn std::error::Error>> {
-        self.write_run(status.clone())?;
+        judged: Option<&Judged>,
+    ) -> Result<(String, Option<bool>), Box<dyn std::error::Error>> {
+        self.write_run(status.clone(), flown)?;
         // Only a complete run's log makes spectra that can be read as whole.
-        match (status, design) {
-            (Status::Complete, Some(design)) => write_closed_loop(
+        match (status, flown, &self.resolved.requirement, judged) {
+            (Status::Complete, Some(flown), Some(spec), Some(judged)) => write_closed_loop(
                 self.folder.dir(),
-                design,
+                flown,
                 residual,
                 &self.resolved.housing.gap,
+                (spec, judged),
             ),
-            _ => Ok(String::new()),
+            _ => Ok((String::new(), None)),
         }
     }
 
-    fn write_run(&self, status: Status) -> Result<(), Box<dyn std::error::Error>> {
+    fn write_run(
+        &self,
+        status: Status,
+        flown: Option<&FlownLoop>,
+    ) -> Result<(), Box<dyn std::error::Error>> {
         let (folder, outcome, resolved) = (self.folder, self.outcome, self.resolved);
         let history = &outcome.history;
         // The history of a run that stopped early is named so, lest a copy
@@ -323,8 +438,9 @@ impl Files<'_> {
             Status::Failed(_) | Status::Interrupted(_) => "history.incomplete",
         };
         let (csv, npz) = (format!("{stem}.csv"), format!("{stem}.npz"));
-        output::write_csv(&folder.path(&csv), history)?;
-        output::write_npz(&folder.path(&npz), history)?;
+        let table = Table::new(history, flown.map(|f| &f.telemetry));
+        table.write_csv(&folder.path(&csv))?;
+        table.write_npz(&folder.path(&npz))?;
         let note = |file: &str, holds: &str| FileNote {
             file: file.to_owned(),
             holds: holds.to_owned(),
@@ -342,15 +458,22 @@ impl Files<'_> {
             files: vec![
                 note(
                     &csv,
-                    &format!("t and the {nx} states per output row; header `name [unit]`"),
+                    &format!(
+                        "t, the {nx} states, u as applied and w per output row, and a flown \
+                         controller's y, u_command, xc and saturated samples per interval; \
+                         header `name [unit]`"
+                    ),
                 ),
                 note(
                     &npz,
-                    &format!("`t` (N,) [s] and `x` (N, {nx}), columns as in `columns`"),
+                    &format!(
+                        "`t` (N,) [s], `x` (N, {nx}), `u`, `w` and the controller's `y`, \
+                         `u_command`, `xc`, `saturated`, each with `NAME_names` and `NAME_units`"
+                    ),
                 ),
                 note("*.png, *.svg", &plots::figure_stems().join(", ")),
             ],
-            columns: output::columns(),
+            columns: table.columns(),
         };
         record.write(&folder.path("run.json"))?;
         plots::render(folder.dir(), history, &resolved.params)?;
@@ -374,7 +497,11 @@ fn summary(
         (None, None) => format!("{:?}", r.integrator.method).to_lowercase(),
     };
     let control = match (&r.control, &r.controller) {
-        (_, Some(c)) => format!("LQG controller sampled every {} s", c.sample_period),
+        (_, Some(c)) => match (&c.file, c.sample_period) {
+            (Some(file), _) => format!("state-space controller from {file}"),
+            (None, Some(t)) => format!("LQG controller sampled every {t} s"),
+            (None, None) => "LQG controller".to_owned(),
+        },
         (None, None) => "no control".to_owned(),
         (Some(c), None) => match c.sample_period {
             Some(t) => format!("control sampled every {t} s"),

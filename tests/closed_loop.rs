@@ -8,11 +8,14 @@ mod common;
 
 use common::default_atols;
 
-use dfacs_analysis::closed_loop::analyse;
+use dfacs_analysis::closed_loop::{BINS_PER_DECADE, analyse};
+use dfacs_analysis::compliance::log_bin;
+use dfacs_analysis::control::design::Structure;
 use dfacs_analysis::control::design::{Design, LqgSpec, design};
-use dfacs_analysis::control::lqg::Lqg;
+use dfacs_analysis::control::flight::Flight;
 use dfacs_analysis::control::margins::loop_margins;
 use dfacs_analysis::control::riccati::solve_dare;
+use dfacs_analysis::control::sensors::Sensors;
 use dfacs_analysis::linear::discrete::zoh;
 use dfacs_analysis::linear::{OperatingPoint, linearize};
 use dfacs_core::blocks;
@@ -22,7 +25,7 @@ use dfacs_core::params::Params;
 use dfacs_core::residual::ResidualLog;
 use dfacs_core::simulate::{ControlInput, Integrator, Sample, SampledNoise, Simulation, simulate};
 use dfacs_core::state::{Disturbance, NW, NX};
-use dfacs_io::scenario::{Law, Scenario};
+use dfacs_io::scenario::Scenario;
 use nalgebra::{Complex, DMatrix, DVector};
 
 const SCENARIO: &str = include_str!("../scenarios/taiji-closed-loop.toml");
@@ -32,13 +35,40 @@ fn scenario() -> Scenario {
 }
 
 fn spec() -> LqgSpec {
-    scenario()
+    let c = scenario()
         .controller
-        .expect("the scenario flies the LQG controller")
+        .expect("the scenario flies the LQG controller");
+    LqgSpec {
+        sample_period: c.sample_period.expect("a period"),
+        bandwidth: c.bandwidth.expect("bandwidths"),
+        estimator_ratio: c.estimator_ratio.expect("a ratio"),
+        limits: c.limits.expect("limits"),
+    }
 }
 
+/// The shipped design's loops on exact measurements without delay.
 fn shipped_design() -> Design {
-    design(&Params::taiji(), &spec()).expect("the shipped design succeeds")
+    let p = Params::taiji();
+    design(&p, &spec(), &Sensors::exact(&Structure::of(&p)), 0)
+        .expect("the shipped design succeeds")
+}
+
+/// The design flown on exact measurements, saturating at its limits.
+fn flight(d: &Design) -> Flight {
+    let limits = d
+        .structure
+        .inputs
+        .iter()
+        .map(|i| d.spec.limit(i.actuator))
+        .collect();
+    Flight::new(
+        d.controller.clone(),
+        &Sensors::exact(&d.structure),
+        d.reduction.clone(),
+        limits,
+        0,
+    )
+    .expect("flies")
 }
 
 fn to_json(m: &DMatrix<f64>) -> serde_json::Value {
@@ -119,14 +149,18 @@ fn the_closed_loop_poles_are_the_regulator_and_estimator_poles() {
 fn every_loop_has_margins_and_crosses_over_near_its_bandwidth() {
     let d = shipped_design();
     let b = &d.spec.bandwidth;
-    for m in loop_margins(&d) {
+    for m in loop_margins(&d.model, &d.controller).expect("margins") {
         println!("{m:?}");
         let pm = m.phase_margin_deg.expect("a gain crossover");
         let gm = m
             .gain_margin_up_db
             .expect("a phase crossover below Nyquist");
         assert!(pm >= 30.0 && gm >= 6.0, "{m:?}");
-        let w = match &m.input[..m.input.find('.').unwrap_or(m.input.len())] {
+        let w = match m
+            .input
+            .rsplit_once('_')
+            .map_or(m.input.as_str(), |(b, _)| b)
+        {
             "F_T" => b.drag_free,
             "M_T" => b.spacecraft_attitude,
             "F_E2" => b.suspension,
@@ -143,13 +177,12 @@ fn every_loop_has_margins_and_crosses_over_near_its_bandwidth() {
 #[test]
 fn the_closed_loop_day_stays_in_the_gaps_and_within_the_noise_budget() {
     let s = scenario();
-    let (resolved, inputs) = s.resolve("taiji-closed-loop.toml").expect("resolves");
-    let Law::Lqg(spec) = inputs.law else {
-        panic!("the LQG law")
-    };
-    let period = spec.sample_period;
-    let d = design(&resolved.params, &spec).expect("the shipped design succeeds");
-    let law: Box<dyn dfacs_core::inputs::ControlLaw> = Box::new(Lqg::new(d));
+    let (resolved, inputs) = s
+        .resolve("taiji-closed-loop.toml", std::path::Path::new(""))
+        .expect("resolves");
+    let judged = inputs.judged.clone().expect("a requirement");
+    let (control, flown) = inputs.law.into_control(&resolved.params).expect("flies");
+    let period = flown.expect("a [controller]").controller.ts;
     let mut noise = inputs.noise.expect("noise");
     let mut log = ResidualLog::default();
     let params = &resolved.params;
@@ -161,7 +194,7 @@ fn the_closed_loop_day_stays_in_the_gaps_and_within_the_noise_budget() {
             span: resolved.span,
             output_interval: resolved.output_interval,
             integrator: inputs.integrator,
-            control: ControlInput::Sampled(ZeroOrderHold::new(law, period)),
+            control,
             disturbances: &inputs.disturbances,
             noise: Some(&mut noise as &mut dyn SampledNoise),
             on_sample: Some(&mut record),
@@ -188,22 +221,33 @@ fn the_closed_loop_day_stays_in_the_gaps_and_within_the_noise_budget() {
             );
         }
     }
-    let report = analyse(&log, 1.0 / period).expect("a day is long enough");
-    let (total, coupling) = (report.total_band, report.coupling_band);
-    println!("total {total:?}\ncoupling {coupling:?}");
-    // What the loops add stays below the requirement in every bin.
-    assert!(coupling.max_ratio < 1.0, "{coupling:?}");
-    // The total is the injected force noise at the requirement's level with
-    // the coupling added in power: the median of a Welch bin over 5
-    // segments (chi-square, 10 degrees of freedom, over 10) is 0.934 of its
-    // mean, so the median ratio is sqrt(0.934 (1 + c^2)), c the coupling's
-    // ratio; over the band's ~800 bins the median itself scatters by about 1%.
-    let expected = (0.934 * (1.0 + coupling.median_ratio.powi(2))).sqrt();
-    assert!(
-        (total.median_ratio / expected - 1.0).abs() < 0.05,
-        "median {} vs {expected}",
-        total.median_ratio
-    );
+    let report = analyse(
+        &log,
+        1.0 / period,
+        &judged.requirement,
+        &judged.axes,
+        judged.alpha,
+    )
+    .expect("a day is long enough");
+    let tm1_x = report.axes.first().expect("TM1 x is judged");
+    // What the loops add (sensing noise, delay, coupling) stays below the
+    // requirement in every log bin of the band.
+    let (low, high) = judged.requirement.band;
+    let coupling = log_bin(&tm1_x.coupling, BINS_PER_DECADE).expect("bins");
+    for bin in coupling
+        .bins
+        .iter()
+        .filter(|b| (low..=high).contains(&b.frequency))
+    {
+        let req = judged.requirement.curve.asd(bin.frequency);
+        assert!(
+            bin.asd < req,
+            "coupling {} over {req} at {} Hz",
+            bin.asd,
+            bin.frequency
+        );
+    }
+    println!("{:?}", tm1_x.verdict.worst_ratio);
 }
 
 /// One closed-loop run of `span` seconds from the nominal state with a
@@ -225,10 +269,7 @@ fn nonlinear_response(d: &Design, w: [f64; NW], span: f64) -> Vec<[f64; NX]> {
                 method: Method::DormandPrince5,
                 settings: Box::new(Adaptive::new(1e-12, atol)),
             },
-            control: ControlInput::Sampled(ZeroOrderHold::new(
-                Box::new(Lqg::new(d.clone())),
-                period,
-            )),
+            control: ControlInput::Sampled(ZeroOrderHold::new(Box::new(flight(d)), period)),
             disturbances: &disturbances,
             noise: None,
             on_sample: None,

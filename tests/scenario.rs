@@ -31,7 +31,9 @@ fn print_default_parses_back_to_the_embedded_default() {
 
     // What it resolves to: the Taiji parameters, the nominal state, the
     // drag-free law at 10 Hz and solar radiation pressure.
-    let (resolved, inputs) = embedded.resolve("default").expect("resolves");
+    let (resolved, inputs) = embedded
+        .resolve("default", std::path::Path::new(""))
+        .expect("resolves");
     assert_eq!(resolved.params, Params::taiji());
     assert_eq!(inputs.x0, nominal(&Params::taiji()).to_flat());
     assert_eq!(resolved.integrator.method, MethodName::Dopri5);
@@ -301,7 +303,9 @@ fn the_readme_scenario_example_is_valid() {
         .and_then(|s| s.split("```").next())
         .expect("a TOML example");
     let scenario = Scenario::parse(example, "README.md").expect("the example parses");
-    let (resolved, inputs) = scenario.resolve("README.md").expect("and resolves");
+    let (resolved, inputs) = scenario
+        .resolve("README.md", std::path::Path::new(""))
+        .expect("and resolves");
     assert_eq!(resolved.disturbances.len(), 2);
     assert_eq!(State::from_flat(&inputs.x0).tm[0].r_m[0], 1e-6);
 }
@@ -335,7 +339,9 @@ fn feedback_measures_from_the_nominal_state() {
          [[control.feedback]]\ninput = \"F_E1\"\nstate = \"r_M1\"\ndiagonal = [-2.0, -3.0, -4.0]\n"
     );
     let scenario = Scenario::parse(&text, "feedback").expect("parses");
-    let (_, inputs) = scenario.resolve("feedback").expect("resolves");
+    let (_, inputs) = scenario
+        .resolve("feedback", std::path::Path::new(""))
+        .expect("resolves");
     let Law::Feedback { mut law, period } = inputs.law else {
         panic!("a feedback law")
     };

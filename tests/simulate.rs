@@ -69,9 +69,11 @@ fn the_default_runs_end_to_end_into_a_run_folder() {
     // Not a terminal: no progress bar.
     assert!(stderr.is_empty(), "{stderr}");
 
-    // CSV: t and 43 named columns with units, one row per output time.
+    // CSV: t, the 43 states, u as applied and w, named with units, one row
+    // per output time.
     let (header, rows) = read_csv(&run.join("history.csv"));
-    assert_eq!(header.len(), 1 + NX);
+    assert_eq!(header.len(), 1 + NX + NU + NW);
+    assert_eq!(header[1 + NX], "F_T.1 [N]");
     assert_eq!(header[0], "t [s]");
     use dfacs_core::layout::index::x as at;
     assert_eq!(header[1 + at::R_M1_1], "r_M1.1 [m]");
@@ -87,21 +89,25 @@ fn the_default_runs_end_to_end_into_a_run_folder() {
     assert_eq!(rows.len(), times.len());
     assert!(rows.iter().zip(&times).all(|(r, t)| r[0] == *t));
     let nominal = nominal(&Params::taiji()).to_flat();
-    assert_eq!(rows[0][1..], nominal[..], "starts at the nominal state");
+    assert_eq!(rows[0][1..=NX], nominal[..], "starts at the nominal state");
     // The drag-free law holds TM1 within micrometres under SRP.
     let last = rows.last().expect("rows");
     let r_m1 =
-        Vector3::from(State::from_flat(&last[1..].try_into().expect("a state")).tm[0].r_m).norm();
+        Vector3::from(State::from_flat(&last[1..=NX].try_into().expect("a state")).tm[0].r_m)
+            .norm();
     assert!(r_m1 > 1e-7 && r_m1 < 1e-4, "|r_M1| = {r_m1:e} m");
 
     // npz: the same numbers, bit for bit.
     let (t_shape, t) = read_npz(&run.join("history.npz"), "t");
     let (x_shape, x) = read_npz(&run.join("history.npz"), "x");
+    let (u_shape, u) = read_npz(&run.join("history.npz"), "u");
     assert_eq!(t_shape, [rows.len() as u64]);
     assert_eq!(x_shape, [rows.len() as u64, NX as u64]);
+    assert_eq!(u_shape, [rows.len() as u64, NU as u64]);
     for (i, row) in rows.iter().enumerate() {
         assert_eq!(t[i], row[0]);
-        assert_eq!(x[i * NX..(i + 1) * NX], row[1..]);
+        assert_eq!(x[i * NX..(i + 1) * NX], row[1..=NX]);
+        assert_eq!(u[i * NU..(i + 1) * NU], row[1 + NX..1 + NX + NU]);
     }
 
     // run.json: the resolved scenario, the version and the model's hash.
@@ -120,10 +126,13 @@ fn the_default_runs_end_to_end_into_a_run_folder() {
     assert_eq!(record["scenario"]["integrator"]["atol"]["r_M1"], 1e-12);
     assert_eq!(record["work"]["rows"], rows.len());
     assert_eq!(record["work"]["control_samples"], 72_000);
-    assert_eq!(record["columns"].as_array().map(Vec::len), Some(1 + NX));
+    assert_eq!(
+        record["columns"].as_array().map(Vec::len),
+        Some(1 + NX + NU + NW)
+    );
 
     // The figures, and nothing partial or incomplete left behind.
-    for stem in ["inertial", "spacecraft", "tm1", "tm2", "oa"] {
+    for stem in ["inertial", "spacecraft", "tm1", "tm2", "oa", "inputs"] {
         let png = fs::read(run.join(format!("{stem}.png"))).expect("PNG written");
         assert_eq!(png[..8], *b"\x89PNG\r\n\x1a\n", "{stem}.png");
         let svg = fs::read_to_string(run.join(format!("{stem}.svg"))).expect("SVG written");

@@ -8,6 +8,6 @@ use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|text: &str| {
     if let Ok(scenario) = Scenario::parse(text, "fuzz input") {
-        let _ = scenario.resolve("fuzz input");
+        let _ = scenario.resolve("fuzz input", std::path::Path::new(""));
     }
 });

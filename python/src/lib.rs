@@ -364,8 +364,17 @@ fn run_scenario(
         }
     }
     .map_err(|e| e.to_string())?;
-    let (resolved, inputs) = scenario.resolve(origin).map_err(|e| e.to_string())?;
-    let (control, _design) = inputs
+    // A file's relative paths are found from its folder, a text's from here.
+    let folder = match source {
+        Source::Path => std::path::Path::new(origin)
+            .parent()
+            .unwrap_or(std::path::Path::new("")),
+        Source::Toml | Source::Json => std::path::Path::new(""),
+    };
+    let (resolved, inputs) = scenario
+        .resolve(origin, folder)
+        .map_err(|e| e.to_string())?;
+    let (control, _flown) = inputs
         .law
         .into_control(&resolved.params)
         .map_err(|e| format!("{origin}: controller: {e}"))?;

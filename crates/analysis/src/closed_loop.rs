@@ -1,65 +1,81 @@
-//! What a closed-loop run and its design amount to, as numbers: the
-//! designed controller's record (gains, closed-loop poles, margins per
-//! loop), TM_1's residual-acceleration spectra against the 3e-15
-//! m/s^2/sqrt(Hz) requirement over 0.1-30 mHz (docs/parameters.md), and
-//! how far each test mass strayed in its gap.
+//! What a closed-loop run and its design amount to, as numbers: the loop's
+//! poles and margins (flown, and on the design model), the test masses'
+//! residual-acceleration spectra against a requirement
+//! ([`crate::compliance`]), and how far each test mass strayed in its gap.
 
 use dfacs_core::residual::ResidualLog;
 use nalgebra::{Complex, DMatrix};
 
+use crate::compliance::{AxisVerdict, ComplianceError, LogSpectrum, Requirement, assess, log_bin};
 use crate::control::design::{Design, LqgSpec};
+use crate::control::loop_model::{LoopError, SampledPlant, closed_loop_poles};
 use crate::control::margins::{LoopMargins, loop_margins};
+use crate::control::state_space::StateSpace;
 use crate::spectrum::{Spectrum, SpectrumError, welch};
 
-/// The acceleration-noise requirement [m/s^2/sqrt(Hz)] (docs/parameters.md).
-pub const REQUIREMENT_ASD: f64 = 3e-15;
-/// The band it applies to [Hz].
-pub const BAND: (f64, f64) = (1e-4, 3e-2);
+/// Log bins per decade of the compliance estimate.
+pub const BINS_PER_DECADE: usize = 10;
 
-/// Spectra of a log and where they stand against the requirement.
+/// One test mass and axis: its spectra and verdict.
 #[derive(Clone, Debug, PartialEq)]
-pub struct NoiseReport {
+pub struct AxisReport {
+    /// 1-based.
+    pub test_mass: usize,
+    /// 0, 1, 2 for x, y, z.
+    pub axis: usize,
+    /// Plain Welch of the residual acceleration and of its coupling part.
     pub total: Spectrum,
     pub coupling: Spectrum,
-    /// Over the requirement band: largest and median ASD over the
-    /// requirement, total and coupling part.
-    pub total_band: BandFigures,
-    pub coupling_band: BandFigures,
+    /// The total averaged into log bins, as judged.
+    pub binned: LogSpectrum,
+    pub verdict: AxisVerdict,
 }
 
-/// An ASD's largest and median ratio to the requirement over [`BAND`],
-/// and the frequency of the largest.
-#[derive(Clone, Copy, Debug, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize))]
-pub struct BandFigures {
-    pub max_ratio: f64,
-    pub at_hz: f64,
-    pub median_ratio: f64,
-    pub bins: usize,
+/// The run against its requirement.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ComplianceReport {
+    pub axes: Vec<AxisReport>,
+    /// Welch segment length [samples].
+    pub segment: usize,
+    pub alpha: f64,
 }
 
-fn band_figures(s: &Spectrum) -> BandFigures {
-    let mut ratios: Vec<(f64, f64)> = s
-        .frequency
-        .iter()
-        .zip(&s.asd)
-        .filter(|(f, _)| (BAND.0..=BAND.1).contains(*f))
-        .map(|(f, a)| (a / REQUIREMENT_ASD, *f))
-        .collect();
-    let (max_ratio, at_hz) = ratios
-        .iter()
-        .copied()
-        .max_by(|a, b| a.0.total_cmp(&b.0))
-        .unwrap_or((f64::NAN, f64::NAN));
-    ratios.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let median_ratio = ratios.get(ratios.len() / 2).map_or(f64::NAN, |r| r.0);
-    BandFigures {
-        max_ratio,
-        at_hz,
-        median_ratio,
-        bins: ratios.len(),
+impl ComplianceReport {
+    /// Whether every axis passes.
+    pub fn pass(&self) -> bool {
+        self.axes.iter().all(|a| a.verdict.pass)
+    }
+
+    /// The probability that a run with these spectra passes on every axis
+    /// (the axes taken as independent).
+    pub fn pass_probability(&self) -> f64 {
+        self.axes
+            .iter()
+            .map(|a| a.verdict.pass_probability)
+            .product()
     }
 }
+
+/// Why no compliance was judged.
+#[derive(Clone, Debug, PartialEq)]
+pub enum AnalysisError {
+    Spectrum(SpectrumError),
+    Compliance(ComplianceError),
+    /// A test mass the log has no series for.
+    TestMass(usize),
+}
+
+impl core::fmt::Display for AnalysisError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            AnalysisError::Spectrum(e) => e.fmt(f),
+            AnalysisError::Compliance(e) => e.fmt(f),
+            AnalysisError::TestMass(k) => write!(f, "no test mass {k}"),
+        }
+    }
+}
+
+impl std::error::Error for AnalysisError {}
 
 /// Welch segments: the longest power of two that fits three times into
 /// the log, so that at least five half-overlapping segments are averaged
@@ -69,16 +85,43 @@ pub fn segment_length(samples: usize) -> usize {
     1 << third.ilog2()
 }
 
-/// The spectra of `log`, sampled at `rate` [Hz].
-pub fn analyse(log: &ResidualLog, rate: f64) -> Result<NoiseReport, SpectrumError> {
-    let segment = segment_length(log.total.len());
-    let total = welch(&log.total, rate, segment)?;
-    let coupling = welch(&log.coupling, rate, segment)?;
-    Ok(NoiseReport {
-        total_band: band_figures(&total),
-        coupling_band: band_figures(&coupling),
-        total,
-        coupling,
+/// The spectra of `log` (sampled at `rate` [Hz]) on each (test mass,
+/// axis) of `judged` against `requirement`, by the rule of
+/// [`crate::compliance::assess`] at level `alpha`.
+pub fn analyse(
+    log: &ResidualLog,
+    rate: f64,
+    requirement: &Requirement,
+    judged: &[(usize, usize)],
+    alpha: f64,
+) -> Result<ComplianceReport, AnalysisError> {
+    let segment = segment_length(log.t.len());
+    let mut axes = Vec::with_capacity(judged.len());
+    for &(test_mass, axis) in judged {
+        let series = |s: &[[Vec<f64>; 3]]| {
+            s.get(test_mass.wrapping_sub(1))
+                .and_then(|a| a.get(axis))
+                .ok_or(AnalysisError::TestMass(test_mass))
+                .cloned()
+        };
+        let total = welch(&series(&log.total)?, rate, segment).map_err(AnalysisError::Spectrum)?;
+        let coupling =
+            welch(&series(&log.coupling)?, rate, segment).map_err(AnalysisError::Spectrum)?;
+        let binned = log_bin(&total, BINS_PER_DECADE).map_err(AnalysisError::Compliance)?;
+        let verdict = assess(&binned, requirement, alpha).map_err(AnalysisError::Compliance)?;
+        axes.push(AxisReport {
+            test_mass,
+            axis,
+            total,
+            coupling,
+            binned,
+            verdict,
+        });
+    }
+    Ok(ComplianceReport {
+        axes,
+        segment,
+        alpha,
     })
 }
 
@@ -97,27 +140,6 @@ pub struct Pole {
     pub s_im: f64,
 }
 
-/// A designed controller as `controller.json` records it.
-#[derive(Clone, Debug)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize))]
-pub struct ControllerRecord<'a> {
-    pub spec: &'a LqgSpec,
-    /// The loop inputs, order of the gain's rows.
-    pub inputs: Vec<&'static str>,
-    /// The design states, order of the gain's columns.
-    pub states: Vec<String>,
-    /// `du = -K dx+`, rows per input [input unit per state unit].
-    pub gain: Vec<Vec<f64>>,
-    /// `dx+ = dx- + L (y - C dx-)`, rows per state.
-    pub estimator: Vec<Vec<f64>>,
-    /// Plant and controller together, by modulus.
-    pub closed_loop_poles: Vec<Pole>,
-    /// The orbit states' continuous-time eigenvalues (no loop acts on
-    /// them) [1/s].
-    pub orbit_eigenvalues: Vec<[f64; 2]>,
-    pub margins: Vec<LoopMargins>,
-}
-
 fn rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
     m.row_iter().map(|r| r.iter().copied().collect()).collect()
 }
@@ -133,25 +155,26 @@ fn pole(z: Complex<f64>, ts: f64) -> Pole {
     }
 }
 
-impl<'a> ControllerRecord<'a> {
-    pub fn new(design: &'a Design) -> Self {
-        let ts = design.spec.sample_period;
-        let states = design
-            .structure
-            .states
-            .iter()
-            .filter_map(|&r| design.reduction.states.get(r).map(|s| s.name.clone()))
-            .collect();
-        Self {
-            spec: &design.spec,
-            inputs: design.structure.input_names(),
-            states,
-            gain: rows(&design.gain),
-            estimator: rows(&design.estimator),
-            closed_loop_poles: design.closed_loop.iter().map(|z| pole(*z, ts)).collect(),
-            orbit_eigenvalues: design.orbit.iter().map(|l| [l.re, l.im]).collect(),
-            margins: loop_margins(design),
-        }
+/// A loop's poles and margins.
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub struct LoopFigures {
+    /// Plant (with its delays) and controller together, by modulus.
+    pub closed_loop_poles: Vec<Pole>,
+    pub largest_modulus: f64,
+    /// Loop at a time, broken at each controller output.
+    pub margins: Vec<LoopMargins>,
+}
+
+impl LoopFigures {
+    /// The figures of `controller` closing the loop on `plant`.
+    pub fn of(plant: &SampledPlant, controller: &StateSpace) -> Result<Self, LoopError> {
+        let poles = closed_loop_poles(plant, controller)?;
+        Ok(Self {
+            largest_modulus: poles.last().map_or(0.0, |z| z.norm()),
+            closed_loop_poles: poles.iter().map(|z| pole(*z, plant.ts)).collect(),
+            margins: loop_margins(plant, controller)?,
+        })
     }
 
     /// The smallest phase and upward gain margin over the loops, and the
@@ -160,14 +183,55 @@ impl<'a> ControllerRecord<'a> {
         let pm = self
             .margins
             .iter()
-            .filter_map(|m| m.phase_margin_deg.map(|v| (v, m.input)))
+            .filter_map(|m| m.phase_margin_deg.map(|v| (v, m.input.as_str())))
             .min_by(|a, b| a.0.total_cmp(&b.0))?;
         let gm = self
             .margins
             .iter()
-            .filter_map(|m| m.gain_margin_up_db.map(|v| (v, m.input)))
+            .filter_map(|m| m.gain_margin_up_db.map(|v| (v, m.input.as_str())))
             .min_by(|a, b| a.0.total_cmp(&b.0))?;
         Some((pm, gm))
+    }
+}
+
+/// An LQG design as `controller.json` records it.
+#[derive(Clone, Debug)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub struct DesignRecord<'a> {
+    pub spec: &'a LqgSpec,
+    /// The loop inputs, order of the gain's rows.
+    pub inputs: Vec<String>,
+    /// The design states, order of the gain's first columns (the delay
+    /// states follow).
+    pub states: Vec<String>,
+    /// `du = -K X-`, rows per input [input unit per state unit].
+    pub gain: Vec<Vec<f64>>,
+    /// `X+ = X- + L (y - C X-)`, rows per state.
+    pub estimator: Vec<Vec<f64>>,
+    /// The loop on the design model.
+    pub on_design_model: LoopFigures,
+    /// The orbit states' continuous-time eigenvalues (no loop acts on
+    /// them) [1/s].
+    pub orbit_eigenvalues: Vec<[f64; 2]>,
+}
+
+impl<'a> DesignRecord<'a> {
+    pub fn new(design: &'a Design) -> Result<Self, LoopError> {
+        let states = design
+            .structure
+            .states
+            .iter()
+            .filter_map(|&r| design.reduction.states.get(r).map(|s| s.name.clone()))
+            .collect();
+        Ok(Self {
+            spec: &design.spec,
+            inputs: design.model.input_names(),
+            states,
+            gain: rows(&design.gain),
+            estimator: rows(&design.estimator),
+            on_design_model: LoopFigures::of(&design.model, &design.controller)?,
+            orbit_eigenvalues: design.orbit.iter().map(|l| [l.re, l.im]).collect(),
+        })
     }
 }
 

@@ -1,7 +1,7 @@
 //! The figure of merit of a closed-loop run, logged while it flies: the
-//! residual acceleration of TM_1 along its sensitive axis (ORF_1 x) at every
+//! residual acceleration of each test mass along each ORF axis at every
 //! control sample, and how far each test mass strayed in its housing. Its
-//! spectrum against the requirement is `dfacs-analysis`'s.
+//! spectra against the requirement are `dfacs-analysis`'s.
 //!
 //! The residual acceleration is the non-gravitational force on TM_1 per
 //! unit mass, `F_M / m_M = (F_E + F_C + F_DM) / m_M` (docs/model.md section
@@ -23,10 +23,10 @@ use crate::simulate::Sample;
 pub struct ResidualLog {
     /// Sample instants [s].
     pub t: Vec<f64>,
-    /// `F_M,x / m_M` of TM_1 [m/s^2].
-    pub total: Vec<f64>,
-    /// `(F_E + F_C)_x / m_M` of TM_1 [m/s^2].
-    pub coupling: Vec<f64>,
+    /// `F_M / m_M` per test mass and ORF axis [m/s^2].
+    pub total: [[Vec<f64>; 3]; ASSEMBLIES],
+    /// `(F_E + F_C) / m_M` per test mass and ORF axis [m/s^2].
+    pub coupling: [[Vec<f64>; 3]; ASSEMBLIES],
     /// Largest |r_M| per ORF axis over the samples, per test mass [m].
     pub max_offset: [[f64; 3]; ASSEMBLIES],
 }
@@ -35,10 +35,12 @@ impl ResidualLog {
     /// A log with room for `samples` samples, so that a run's log is sized
     /// once rather than regrown.
     pub fn with_capacity(samples: usize) -> Self {
+        let series =
+            || core::array::from_fn(|_| core::array::from_fn(|_| Vec::with_capacity(samples)));
         ResidualLog {
             t: Vec::with_capacity(samples),
-            total: Vec::with_capacity(samples),
-            coupling: Vec::with_capacity(samples),
+            total: series(),
+            coupling: series(),
             ..Self::default()
         }
     }
@@ -52,10 +54,18 @@ impl ResidualLog {
             &Disturbance::from_flat(sample.w),
             params,
         );
-        let tm1 = &l.assemblies[0];
         self.t.push(sample.t);
-        self.total.push(tm1.f_m.x / params.m_m);
-        self.coupling.push(tm1.f_i.x / params.m_m);
+        for ((total, coupling), tm) in self
+            .total
+            .iter_mut()
+            .zip(&mut self.coupling)
+            .zip(&l.assemblies)
+        {
+            for axis in 0..3 {
+                total[axis].push(tm.f_m[axis] / params.m_m);
+                coupling[axis].push(tm.f_i[axis] / params.m_m);
+            }
+        }
         for (max, tm) in self.max_offset.iter_mut().zip(&x.tm) {
             for (m, r) in max.iter_mut().zip(tm.r_m) {
                 *m = m.max(r.abs());

@@ -167,6 +167,11 @@ impl AsdTable {
         })
     }
 
+    /// Whether the table is one point: white noise at every frequency.
+    pub fn is_white(&self) -> bool {
+        self.log_points.len() == 1
+    }
+
     /// The ASD at `f` [Hz]: linear in log-log between points, flat beyond
     /// the first and the last (and at the first for `f <= 0` or NaN).
     pub fn asd(&self, f: f64) -> f64 {

@@ -53,12 +53,14 @@ pub trait SampledNoise {
 }
 
 /// What one control sample applies until the next, for callers that log
-/// it: the state at the instant, the held u (noise included) and w there.
+/// it: the state at the instant, the held u (noise included) and w there,
+/// and the law's telemetry after it ([`ControlLaw::telemetry`]).
 pub struct Sample<'a> {
     pub t: f64,
     pub x: &'a [f64; NX],
     pub u: &'a [f64; NU],
     pub w: &'a [f64; NW],
+    pub telemetry: &'a [f64],
 }
 
 /// One run to make.
@@ -76,7 +78,8 @@ pub struct Simulation<'a> {
     pub noise: Option<&'a mut dyn SampledNoise>,
     /// Called at every control sample.
     pub on_sample: Option<&'a mut dyn FnMut(&Sample<'_>)>,
-    /// Whether the history also records u and w at the output times.
+    /// Whether the history also records u, w and a sampled law's telemetry
+    /// at the output times.
     pub record_inputs: bool,
 }
 
@@ -91,6 +94,10 @@ pub struct History {
     pub u: Vec<[f64; NU]>,
     /// w at each row (disturbance models and held noise), as `u`.
     pub w: Vec<[f64; NW]>,
+    /// The sampled law's telemetry ([`ControlLaw::telemetry`]) at each
+    /// row, `telemetry_width` values a row, as `u`.
+    pub telemetry: Vec<f64>,
+    pub telemetry_width: usize,
 }
 
 impl History {
@@ -109,6 +116,9 @@ impl History {
             let (u, w) = inputs.at(t, x);
             self.u.push(u);
             self.w.push(w);
+            if let ControlInput::Sampled(hold) = &inputs.control {
+                self.telemetry.extend_from_slice(hold.law().telemetry());
+            }
         }
     }
 }
@@ -233,7 +243,17 @@ impl DriverInputs<'_> {
         }
         if let Some(log) = on_sample {
             let (u, w) = self.at(t, x);
-            log(&Sample { t, x, u: &u, w: &w });
+            let telemetry = match &self.control {
+                ControlInput::Sampled(hold) => hold.law().telemetry(),
+                _ => &[],
+            };
+            log(&Sample {
+                t,
+                x,
+                u: &u,
+                w: &w,
+                telemetry,
+            });
         }
     }
 }
@@ -291,11 +311,17 @@ pub fn simulate_until(
     let outputs = output_times(span, output_interval);
     // Every row is known before the run: the history never regrows.
     let inputs_rows = if record_inputs { outputs.len() } else { 0 };
+    let telemetry_width = match &control {
+        ControlInput::Sampled(hold) if record_inputs => hold.law().telemetry().len(),
+        _ => 0,
+    };
     let mut history = History {
         t: Vec::with_capacity(outputs.len()),
         x: Vec::with_capacity(outputs.len()),
         u: Vec::with_capacity(inputs_rows),
         w: Vec::with_capacity(inputs_rows),
+        telemetry: Vec::with_capacity(inputs_rows * telemetry_width),
+        telemetry_width,
     };
     let mut stats = Stats::default();
     let mut samples = 0;

@@ -6,8 +6,10 @@
 //! `dfacs-core` and `dfacs-analysis`.
 
 pub mod closed_loop;
+pub mod controller_file;
 pub mod input;
 pub mod linear;
+pub mod loop_spec;
 pub mod named;
 pub mod output;
 pub mod params;

@@ -20,6 +20,7 @@ use mat5::{DenseMatrix, MatFile, Matrix, NamedArray, Values};
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
+use dfacs_analysis::control::loop_model::with_delays;
 use dfacs_analysis::linear::discrete::Discrete;
 use dfacs_analysis::linear::modes::{Behaviour, Mode};
 use dfacs_analysis::linear::{Linearization, Signal, disturbances, inputs};
@@ -37,23 +38,76 @@ enum Data {
     Scalar(f64),
 }
 
+/// The model's outputs: every state (`C = I`), or a scenario's sensors
+/// with their delays.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sensing {
+    /// `y = C dx_r` (`D = 0`).
+    pub c: DMatrix<f64>,
+    pub outputs: Vec<Signal>,
+    /// Each output's delay [samples of Ts].
+    pub delays: Vec<usize>,
+    /// Samples between a command and its application.
+    pub computation_delay: usize,
+}
+
+impl Sensing {
+    /// Every reduced state an output, no delay.
+    pub fn states(lin: &Linearization) -> Self {
+        let n = lin.reduced.a.nrows();
+        Self {
+            c: DMatrix::identity(n, n),
+            outputs: lin.reduced.states.clone(),
+            delays: vec![0; n],
+            computation_delay: 0,
+        }
+    }
+
+    /// The discrete model with its delays as states ([`with_delays`]):
+    /// `Ad_delayed`, `Bd_delayed` (u only; w enters undelayed through
+    /// `[Ed; 0]`), `cd_delayed`, `Cd_delayed`.
+    fn delayed(&self, disc: &Discrete) -> [DMatrix<f64>; 4] {
+        with_delays(
+            &disc.a,
+            &disc.b,
+            &disc.c,
+            &self.c,
+            &self.delays,
+            self.computation_delay,
+        )
+    }
+}
+
 /// The numeric variables, in file order.
-fn variables(lin: &Linearization, disc: &Discrete) -> Vec<(&'static str, Data)> {
+fn variables(lin: &Linearization, disc: &Discrete, sensing: &Sensing) -> Vec<(&'static str, Data)> {
     let r = &lin.reduced;
-    let n = r.a.nrows();
     let vector = |v: &DVector<f64>| Data::Vector(v.as_slice().to_vec());
+    let [ad, bd, cd, md] = sensing.delayed(disc);
+    #[allow(clippy::cast_precision_loss)] // delays are small counts
+    let delays = sensing.delays.iter().map(|&d| d as f64).collect();
+    #[allow(clippy::cast_precision_loss)]
+    let computation = sensing.computation_delay as f64;
     vec![
         ("A", Data::Matrix(r.a.clone())),
         ("B", Data::Matrix(r.b.clone())),
         ("E", Data::Matrix(r.e.clone())),
         ("c", vector(&r.c)),
-        ("C", Data::Matrix(DMatrix::identity(n, n))),
-        ("D", Data::Matrix(DMatrix::zeros(n, r.b.ncols()))),
+        ("C", Data::Matrix(sensing.c.clone())),
+        (
+            "D",
+            Data::Matrix(DMatrix::zeros(sensing.c.nrows(), r.b.ncols())),
+        ),
+        ("output_delay", Data::Vector(delays)),
+        ("computation_delay", Data::Scalar(computation)),
         ("Ts", Data::Scalar(disc.ts)),
         ("Ad", Data::Matrix(disc.a.clone())),
         ("Bd", Data::Matrix(disc.b.clone())),
         ("Ed", Data::Matrix(disc.e.clone())),
         ("cd", vector(&disc.c)),
+        ("Ad_delayed", Data::Matrix(ad)),
+        ("Bd_delayed", Data::Matrix(bd)),
+        ("cd_delayed", Data::Vector(cd.as_slice().to_vec())),
+        ("Cd_delayed", Data::Matrix(md)),
         ("t0", Data::Scalar(lin.point.t)),
         ("x0", Data::Vector(lin.point.x.to_vec())),
         ("u0", Data::Vector(lin.point.u.to_vec())),
@@ -83,10 +137,10 @@ fn names_and_units(prefix: &str, signals: &[Signal]) -> [(String, Vec<String>); 
 /// The name lists of the `.mat` and `.npz` files: signal names and units
 /// of the states (and outputs, `C = I`), inputs, disturbances and the full
 /// state; the group names of the inputs (the blocks of u, then of w).
-fn name_lists(lin: &Linearization) -> Vec<(String, Vec<String>)> {
+fn name_lists(lin: &Linearization, sensing: &Sensing) -> Vec<(String, Vec<String>)> {
     let mut out = Vec::new();
     out.extend(names_and_units("state", &lin.reduced.states));
-    out.extend(names_and_units("output", &lin.reduced.states));
+    out.extend(names_and_units("output", &sensing.outputs));
     out.extend(names_and_units("input", &inputs()));
     out.extend(names_and_units("disturbance", &disturbances()));
     out.extend(names_and_units("full_state", &lin.full.states));
@@ -127,8 +181,13 @@ fn provenance() -> Vec<(&'static str, String)> {
 
 /// Writes `linear.npz` (C order, as numpy keeps arrays; names and
 /// provenance as numpy text).
-pub fn write_npz(path: &Path, lin: &Linearization, disc: &Discrete) -> io::Result<()> {
-    let mut vars = variables(lin, disc);
+pub fn write_npz(
+    path: &Path,
+    lin: &Linearization,
+    disc: &Discrete,
+    sensing: &Sensing,
+) -> io::Result<()> {
+    let mut vars = variables(lin, disc, sensing);
     vars.push(("input_group_of", Data::Vector(input_group_of())));
     let flat: Vec<(Vec<u64>, Vec<f64>)> = vars
         .iter()
@@ -147,7 +206,7 @@ pub fn write_npz(path: &Path, lin: &Linearization, disc: &Discrete) -> io::Resul
         .zip(&flat)
         .map(|((name, _), (shape, data))| npz::Array { name, shape, data })
         .collect();
-    let lists = name_lists(lin);
+    let lists = name_lists(lin, sensing);
     let shapes: Vec<[u64; 1]> = lists.iter().map(|(_, l)| [l.len() as u64]).collect();
     let provenance: Vec<(&str, [String; 1])> =
         provenance().into_iter().map(|(k, v)| (k, [v])).collect();
@@ -173,8 +232,13 @@ fn dense(rows: usize, cols: usize, values: Values) -> Matrix {
 }
 
 /// Writes `linear.mat` (MATLAB level 5, column-major as MATLAB keeps arrays).
-pub fn write_mat(path: &Path, lin: &Linearization, disc: &Discrete) -> io::Result<()> {
-    let mut arrays: Vec<NamedArray> = variables(lin, disc)
+pub fn write_mat(
+    path: &Path,
+    lin: &Linearization,
+    disc: &Discrete,
+    sensing: &Sensing,
+) -> io::Result<()> {
+    let mut arrays: Vec<NamedArray> = variables(lin, disc, sensing)
         .into_iter()
         .map(|(name, d)| NamedArray {
             name: name.to_owned(),
@@ -197,7 +261,7 @@ pub fn write_mat(path: &Path, lin: &Linearization, disc: &Discrete) -> io::Resul
         arrays,
     };
     let mut bytes = file.write_bytes().map_err(io::Error::other)?;
-    for (name, list) in name_lists(lin) {
+    for (name, list) in name_lists(lin, sensing) {
         bytes.extend(mat_text::cell_of_text(&name, &list));
     }
     for (name, value) in provenance() {
@@ -235,6 +299,13 @@ struct JsonDiscrete {
     Bd: Vec<Vec<f64>>,
     Ed: Vec<Vec<f64>>,
     cd: Vec<f64>,
+    /// With each output's delay and the computation delay as states.
+    output_delay: Vec<usize>,
+    computation_delay: usize,
+    Ad_delayed: Vec<Vec<f64>>,
+    Bd_delayed: Vec<Vec<f64>>,
+    cd_delayed: Vec<f64>,
+    Cd_delayed: Vec<Vec<f64>>,
 }
 
 #[derive(Serialize)]
@@ -323,9 +394,14 @@ struct JsonFile<'a> {
 }
 
 /// The text of `linear.json`.
-pub fn json(lin: &Linearization, disc: &Discrete, modes: &[Mode]) -> serde_json::Result<String> {
+pub fn json(
+    lin: &Linearization,
+    disc: &Discrete,
+    modes: &[Mode],
+    sensing: &Sensing,
+) -> serde_json::Result<String> {
     let r = &lin.reduced;
-    let n = r.a.nrows();
+    let [ad, bd, cd, md] = sensing.delayed(disc);
     let file = JsonFile {
         format: "dfacs linear model, version 1 (docs/linear-models.md)",
         program: "dfacs",
@@ -344,19 +420,25 @@ pub fn json(lin: &Linearization, disc: &Discrete, modes: &[Mode]) -> serde_json:
         states: &r.states,
         inputs: inputs(),
         disturbances: disturbances(),
-        outputs: &r.states,
+        outputs: &sensing.outputs,
         A: rows(&r.a),
         B: rows(&r.b),
         E: rows(&r.e),
         c: r.c.as_slice().to_vec(),
-        C: rows(&DMatrix::identity(n, n)),
-        D: rows(&DMatrix::zeros(n, r.b.ncols())),
+        C: rows(&sensing.c),
+        D: rows(&DMatrix::zeros(sensing.c.nrows(), r.b.ncols())),
         discrete: JsonDiscrete {
             Ts: disc.ts,
             Ad: rows(&disc.a),
             Bd: rows(&disc.b),
             Ed: rows(&disc.e),
             cd: disc.c.as_slice().to_vec(),
+            output_delay: sensing.delays.clone(),
+            computation_delay: sensing.computation_delay,
+            Ad_delayed: rows(&ad),
+            Bd_delayed: rows(&bd),
+            cd_delayed: cd.as_slice().to_vec(),
+            Cd_delayed: rows(&md),
         },
         full: JsonFull {
             states: &lin.full.states,
@@ -378,7 +460,8 @@ pub fn write_json(
     lin: &Linearization,
     disc: &Discrete,
     modes: &[Mode],
+    sensing: &Sensing,
 ) -> io::Result<()> {
-    let text = json(lin, disc, modes).map_err(io::Error::other)?;
+    let text = json(lin, disc, modes, sensing).map_err(io::Error::other)?;
     write_atomic(path, |out| out.write_all(text.as_bytes()))
 }

@@ -12,10 +12,14 @@
 
 use core::fmt;
 use core::ops::Range;
+use std::path::Path;
 use std::sync::OnceLock;
 
-use dfacs_analysis::control::design::{Design, DesignError, LqgSpec, design};
-use dfacs_analysis::control::lqg::Lqg;
+use dfacs_analysis::control::design::{Design, DesignError, Structure, design};
+use dfacs_analysis::control::flight::{Flight, TelemetryLayout};
+use dfacs_analysis::control::loop_model::{LoopError, SampledPlant, output_entries};
+use dfacs_analysis::control::state_space::StateSpace;
+use dfacs_analysis::linear::{LinearizeError, Reduction};
 use dfacs_core::blocks::{self, Block, Kind};
 use dfacs_core::error::Num;
 use dfacs_core::inputs::{
@@ -35,6 +39,9 @@ use serde::de::{self, Deserializer, MapAccess, Visitor};
 use serde::ser::{SerializeMap, Serializer};
 use serde::{Deserialize, Serialize};
 
+use crate::loop_spec::{
+    ControllerSource, ControllerSpec, DesignSpec, Judged, LoopSpec, RequirementSpec, SensorSpec,
+};
 use crate::named::{DisturbanceBlocks, InputBlocks, NamedBlocks, StateBlocks};
 use crate::params::{ParamsJson, ParamsOverride};
 
@@ -83,9 +90,20 @@ pub struct Scenario {
     /// The control input u; none means u = 0.
     #[serde(default)]
     pub control: Option<ControlSpec>,
-    /// The LQG controller designed on the linear model, instead of `[control]`.
+    /// A discrete controller flown with its sensors (the LQG designed on
+    /// the linear model, or one from a file), instead of `[control]`.
     #[serde(default)]
-    pub controller: Option<LqgSpec>,
+    pub controller: Option<ControllerSpec>,
+    /// What the controller measures; without any, every coordinate the
+    /// loops hold, exactly.
+    #[serde(default, rename = "sensor")]
+    pub sensors: Vec<SensorSpec>,
+    /// The LQG's design model, where it is not the truth.
+    #[serde(default)]
+    pub design: Option<DesignSpec>,
+    /// What a `[controller]` run is judged against.
+    #[serde(default)]
+    pub requirement: Option<RequirementSpec>,
     /// Seeded white noise held with the controller's samples.
     #[serde(default)]
     pub noise: Option<NoiseSpec>,
@@ -112,6 +130,9 @@ pub struct Limits {
     pub steps: f64,
     /// Most control samples (span / sample period).
     pub control_samples: f64,
+    /// Most bytes of `dfacs simulate --per-sample`'s log in memory (and
+    /// about as many in `samples.npz`).
+    pub per_sample_bytes: f64,
 }
 
 impl Default for Limits {
@@ -123,6 +144,7 @@ impl Default for Limits {
             output_rows: 1e6,
             steps: 2e7,
             control_samples: 1e7,
+            per_sample_bytes: 1e9,
         }
     }
 }
@@ -470,7 +492,18 @@ pub struct Resolved {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub control: Option<ControlSpec>,
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub controller: Option<LqgSpec>,
+    pub controller: Option<ControllerSpec>,
+    #[serde(rename = "sensor", skip_serializing_if = "Vec::is_empty")]
+    pub sensors: Vec<SensorSpec>,
+    /// All parameters of the LQG's design model, where `[design]` gives any.
+    #[serde(
+        skip_serializing_if = "Option::is_none",
+        serialize_with = "design_params_json"
+    )]
+    pub design_params: Option<Params<f64>>,
+    /// The requirement, defaults filled in (a `[controller]` run's).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub requirement: Option<RequirementSpec>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub noise: Option<NoiseSpec>,
     pub disturbances: Vec<DisturbanceSpec>,
@@ -484,6 +517,10 @@ fn params_json<S: Serializer>(p: &Params<f64>, s: S) -> Result<S::Ok, S::Error> 
     ParamsJson(p).serialize(s)
 }
 
+fn design_params_json<S: Serializer>(p: &Option<Params<f64>>, s: S) -> Result<S::Ok, S::Error> {
+    p.as_ref().map(ParamsJson).serialize(s)
+}
+
 /// The control law a scenario asks for.
 pub enum Law {
     /// u = 0.
@@ -493,18 +530,51 @@ pub enum Law {
         law: Box<LinearFeedback>,
         period: Option<f64>,
     },
-    /// `[controller]`: the LQG controller, to be designed on the linear
-    /// model (`dfacs-analysis`) before the run.
-    Lqg(LqgSpec),
+    /// `[controller]`: a discrete controller flown with its sensors (the
+    /// LQG to be designed on the linear model before the run).
+    Loop(Box<LoopSpec>),
 }
 
+/// The loop as flown, for what the run records of it.
+pub struct FlownLoop {
+    pub spec: LoopSpec,
+    /// The LQG's design, where the controller is the built-in one.
+    pub design: Option<Design>,
+    /// The controller flown and each output's authority.
+    pub controller: StateSpace,
+    pub limits: Vec<f64>,
+    /// What the flown law's telemetry holds.
+    pub telemetry: TelemetryLayout,
+    /// The truth's sampled plant, its inputs the controller's outputs.
+    pub plant: SampledPlant,
+}
+
+/// Why a scenario's loop cannot be flown.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ControlError {
+    Design(DesignError),
+    Loop(LoopError),
+}
+
+impl fmt::Display for ControlError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ControlError::Design(e) => e.fmt(f),
+            ControlError::Loop(e) => e.fmt(f),
+        }
+    }
+}
+
+impl std::error::Error for ControlError {}
+
 impl Law {
-    /// What the driver flies, and the design behind an LQG law (designed
-    /// here on the linear model at `params`).
+    /// What the driver flies, and the loop behind a `[controller]` (an LQG
+    /// designed here on the linear model at the design parameters); the
+    /// truth is `params`.
     pub fn into_control(
         self,
         params: &Params<f64>,
-    ) -> Result<(ControlInput, Option<Design>), DesignError> {
+    ) -> Result<(ControlInput, Option<FlownLoop>), ControlError> {
         Ok(match self {
             Law::None => (ControlInput::None, None),
             Law::Feedback {
@@ -515,12 +585,64 @@ impl Law {
                 None,
             ),
             Law::Feedback { law, period: None } => (ControlInput::Continuous(law), None),
-            Law::Lqg(spec) => {
-                let d = design(params, &spec)?;
-                let law = Box::new(Lqg::new(d.clone())) as Box<dyn ControlLaw>;
+            Law::Loop(spec) => {
+                let (design, controller, limits) = match &spec.source {
+                    ControllerSource::Lqg(lqg) => {
+                        let d = design(
+                            &spec.design_params,
+                            lqg,
+                            &spec.sensors,
+                            spec.computation_delay,
+                        )
+                        .map_err(ControlError::Design)?;
+                        let limits = d
+                            .structure
+                            .inputs
+                            .iter()
+                            .map(|i| lqg.limit(i.actuator))
+                            .collect();
+                        let controller = d.controller.clone();
+                        (Some(d), controller, limits)
+                    }
+                    ControllerSource::File {
+                        controller, limits, ..
+                    } => (None, (**controller).clone(), limits.clone()),
+                };
+                let structure = Structure::of(params);
+                let inputs = output_entries(&controller).map_err(ControlError::Loop)?;
+                let plant = SampledPlant::new(
+                    params,
+                    &structure,
+                    &inputs,
+                    &spec.sensors,
+                    spec.computation_delay,
+                    controller.ts,
+                )
+                .map_err(ControlError::Design)?;
+                let reduction = Reduction::at(&nominal(params).to_flat()).map_err(|e| {
+                    ControlError::Design(DesignError::Linearize(LinearizeError::Reduction(e)))
+                })?;
+                let flight = Flight::new(
+                    controller.clone(),
+                    &spec.sensors,
+                    reduction,
+                    limits.clone(),
+                    spec.computation_delay,
+                )
+                .map_err(ControlError::Loop)?;
+                let telemetry = flight.layout().clone();
+                let law = Box::new(flight) as Box<dyn ControlLaw>;
+                let period = controller.ts;
                 (
-                    ControlInput::Sampled(ZeroOrderHold::new(law, spec.sample_period)),
-                    Some(d),
+                    ControlInput::Sampled(ZeroOrderHold::new(law, period)),
+                    Some(FlownLoop {
+                        spec: *spec,
+                        design,
+                        controller,
+                        limits,
+                        telemetry,
+                        plant,
+                    }),
                 )
             }
         })
@@ -531,7 +653,7 @@ impl Law {
         match self {
             Law::None | Law::Feedback { period: None, .. } => None,
             Law::Feedback { period, .. } => *period,
-            Law::Lqg(spec) => Some(spec.sample_period),
+            Law::Loop(spec) => Some(spec.period),
         }
     }
 }
@@ -543,6 +665,8 @@ pub struct RunInputs {
     pub law: Law,
     pub noise: Option<HeldWhiteNoise>,
     pub disturbances: Disturbances,
+    /// A `[controller]` run's requirement.
+    pub judged: Option<Judged>,
 }
 
 impl Scenario {
@@ -590,8 +714,13 @@ impl Scenario {
     }
 
     /// Checks the values against the physics and builds the run's inputs;
-    /// an LQG controller is left to design ([`Law::Lqg`]).
-    pub fn resolve(&self, origin: &str) -> Result<(Resolved, RunInputs), ScenarioError> {
+    /// an LQG controller is left to design ([`Law::into_control`]). Files
+    /// the scenario names are found from `folder`.
+    pub fn resolve(
+        &self,
+        origin: &str,
+        folder: &Path,
+    ) -> Result<(Resolved, RunInputs), ScenarioError> {
         let bad = |field: &str, message: String| ScenarioError {
             origin: origin.to_owned(),
             position: None,
@@ -667,10 +796,10 @@ impl Scenario {
                     period,
                 }
             }
-            (None, Some(spec)) => {
-                spec.check().map_err(|e| bad("controller", e.to_string()))?;
-                Law::Lqg(spec.clone())
-            }
+            (None, Some(spec)) => Law::Loop(Box::new(
+                LoopSpec::build(spec, &self.sensors, self.design.as_ref(), &params, folder)
+                    .map_err(|(f, m)| bad(&f, m))?,
+            )),
             (None, None) => Law::None,
         };
         self.work_is_bounded(&law).map_err(|(f, m)| bad(&f, m))?;
@@ -710,6 +839,21 @@ impl Scenario {
         for (axis, g) in crate::AXES.iter().zip(self.housing.gap) {
             positive(g).map_err(|m| bad(&format!("housing.gap.{axis}"), m))?;
         }
+        let requirement = match (&law, &self.requirement) {
+            (Law::Loop(_), given) => Some(given.clone().unwrap_or_default()),
+            (_, Some(_)) => {
+                return Err(bad(
+                    "requirement",
+                    "judges a [controller] run's test masses: it needs a [controller]".to_owned(),
+                ));
+            }
+            _ => None,
+        };
+        let judged = requirement
+            .as_ref()
+            .map(RequirementSpec::build)
+            .transpose()
+            .map_err(|(f, m)| bad(&f, m))?;
         let resolved = Resolved {
             name: self.name.clone(),
             span: self.span,
@@ -720,6 +864,12 @@ impl Scenario {
             integrator: integrator_spec,
             control: self.control.clone(),
             controller: self.controller.clone(),
+            sensors: self.sensors.clone(),
+            design_params: match (&law, &self.design) {
+                (Law::Loop(spec), Some(_)) => Some(spec.design_params),
+                _ => None,
+            },
+            requirement,
             noise: self.noise.clone(),
             disturbances: self.disturbances.clone(),
             housing: self.housing.clone(),
@@ -732,6 +882,7 @@ impl Scenario {
             law,
             noise,
             disturbances: models,
+            judged,
         };
         Ok((resolved, run))
     }
@@ -768,6 +919,7 @@ impl Limits {
             ("output_rows", self.output_rows),
             ("steps", self.steps),
             ("control_samples", self.control_samples),
+            ("per_sample_bytes", self.per_sample_bytes),
         ] {
             positive(v).map_err(|m| (format!("limits.{name}"), m))?;
         }

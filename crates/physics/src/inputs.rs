@@ -49,6 +49,12 @@ impl Inputs for ConstantInputs {
 pub trait ControlLaw {
     /// u at (t, x). `&mut` so that a law may keep state between samples.
     fn control(&mut self, t: f64, x: &[f64; NX]) -> [f64; NU];
+
+    /// What the law holds after its latest evaluation, for a driver that
+    /// logs it (measurements, commands, its own state); empty by default.
+    fn telemetry(&self) -> &[f64] {
+        &[]
+    }
 }
 
 /// A disturbance model: w from the time, the relative state and the
@@ -180,6 +186,10 @@ impl<L: ControlLaw + ?Sized> ControlLaw for Box<L> {
     fn control(&mut self, t: f64, x: &[f64; NX]) -> [f64; NU] {
         (**self).control(t, x)
     }
+
+    fn telemetry(&self) -> &[f64] {
+        (**self).telemetry()
+    }
 }
 
 /// A control law sampled every `period` seconds from t = 0 and held in
@@ -221,6 +231,11 @@ impl<L: ControlLaw> ZeroOrderHold<L> {
     /// The sample period [s].
     pub fn period(&self) -> f64 {
         self.period
+    }
+
+    /// The law held.
+    pub fn law(&self) -> &L {
+        &self.law
     }
 }
 

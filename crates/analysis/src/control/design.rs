@@ -28,15 +28,18 @@ use dfacs_core::blocks::{self, Block};
 use dfacs_core::error::Num;
 use dfacs_core::layout::names;
 use dfacs_core::params::Params;
-use dfacs_core::state::{NU, NX};
+use dfacs_core::state::NX;
 use dfacs_core::{Classified, Kind};
 use nalgebra::{Complex, DMatrix, DVector};
 
 use super::eigenvalues;
+use super::loop_model::{SampledPlant, closed_loop_poles, design_states_model};
 use super::riccati::{RiccatiError, gain, solve_dare};
-use crate::linear::discrete::{DiscreteError, zoh};
+use super::sensors::Sensors;
+use super::state_space::StateSpace;
+use crate::linear::discrete::DiscreteError;
 use crate::linear::reduction::reduced_block;
-use crate::linear::{Affine, LinearizeError, OperatingPoint, Reduction, linearize};
+use crate::linear::{LinearizeError, OperatingPoint, Reduction, linearize};
 
 /// Natural frequencies the loops are designed for [rad/s].
 #[derive(Clone, Debug, PartialEq)]
@@ -270,34 +273,26 @@ impl Classified for DesignError {
     }
 }
 
-/// The discrete design model `dx[k+1] = A dx[k] + B du[k] + c`, `y = C dx`,
-/// in the reduced error coordinates about the nominal operating point.
-#[derive(Clone, Debug, PartialEq)]
-pub struct DesignModel {
-    pub a: DMatrix<f64>,
-    /// Columns for the loop inputs ([`Structure::inputs`]), physical units.
-    pub b: DMatrix<f64>,
-    /// The affine term over one sample.
-    pub c: DVector<f64>,
-    /// Selects the measured coordinates ([`Structure::measured`]).
-    pub measure: DMatrix<f64>,
-}
-
 /// A designed LQG controller.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Design {
     pub spec: LqgSpec,
-    /// The design states, loop inputs and measurements.
+    /// The design states, loop inputs and the coordinates the loops hold.
     pub structure: Structure,
     /// The nominal state the errors are measured from.
     pub x_op: [f64; NX],
     /// Maps of the reduced coordinates at `x_op`.
     pub reduction: Reduction,
-    pub model: DesignModel,
-    /// The regulator `du = -K dx` (physical units).
+    /// The sampled design model with the sensors and delays: `X[k+1] =
+    /// A X + B du + c`, `y = C X`, its inputs the loop inputs.
+    pub model: SampledPlant,
+    /// The regulator `du = -K X` (physical units).
     pub gain: DMatrix<f64>,
-    /// The estimator's measurement update `dx+ = dx- + L (y - C dx-)`.
+    /// The estimator's measurement update `X+ = X- + L (y - C X-)`.
     pub estimator: DMatrix<f64>,
+    /// Both as one state-space controller, the form it is flown and
+    /// written in (state `X-`, the prediction).
+    pub controller: StateSpace,
     /// Poles of plant and controller together (discrete), by modulus.
     pub closed_loop: Vec<Complex<f64>>,
     /// The six orbit states' own continuous-time eigenvalues [1/s]: no
@@ -362,97 +357,115 @@ impl LqgSpec {
     }
 }
 
-/// The continuous design model: rows and columns of the reduced model.
-fn continuous_design_model(reduced: &Affine, structure: &Structure) -> Affine {
-    let rows = &structure.states;
-    let columns: Vec<usize> = structure.inputs.iter().map(|i| i.index).collect();
-    Affine {
-        a: reduced.a.select_rows(rows).select_columns(rows),
-        b: reduced.b.select_rows(rows).select_columns(&columns),
-        e: DMatrix::zeros(rows.len(), 0),
-        c: reduced.c.select_rows(rows),
-        states: rows
-            .iter()
-            .filter_map(|&r| reduced.states.get(r).cloned())
-            .collect(),
-    }
-}
-
-fn measurement_matrix(structure: &Structure) -> DMatrix<f64> {
-    let mut c = DMatrix::zeros(structure.measured.len(), structure.states.len());
-    for (j, m) in structure.measured.iter().enumerate() {
-        c[(j, m.index)] = 1.0;
-    }
-    c
-}
-
 fn riccati(problem: &'static str) -> impl Fn(RiccatiError) -> DesignError {
     move |error| DesignError::Riccati { problem, error }
 }
 
-/// Designs the controller for `params` at the nominal operating point.
-pub fn design(params: &Params<f64>, spec: &LqgSpec) -> Result<Design, DesignError> {
+/// The predicting estimator and regulator as one controller from y to du:
+/// `X-[k+1] = (A - B K)(I - L C) X- + (A - B K) L y + c`,
+/// `du = -K (I - L C) X- - K L y`.
+fn as_state_space(
+    model: &SampledPlant,
+    gain: &DMatrix<f64>,
+    estimator: &DMatrix<f64>,
+) -> StateSpace {
+    let n = model.a.nrows();
+    let i_lc = DMatrix::identity(n, n) - estimator * &model.measure;
+    let a_bk = &model.a - &model.b * gain;
+    StateSpace {
+        a: &a_bk * &i_lc,
+        b: &a_bk * estimator,
+        c: -(gain * &i_lc),
+        d: -(gain * estimator),
+        affine: model.c.clone(),
+        ts: model.ts,
+        inputs: model.outputs.iter().map(|s| s.name.clone()).collect(),
+        outputs: model.input_names(),
+    }
+}
+
+/// Designs the controller for `params` at the nominal operating point,
+/// on the measurements of `sensors` with their delays and commands applied
+/// `computation_delay` samples late.
+pub fn design(
+    params: &Params<f64>,
+    spec: &LqgSpec,
+    sensors: &Sensors,
+    computation_delay: usize,
+) -> Result<Design, DesignError> {
     spec.check()?;
     let ts = spec.sample_period;
     let structure = Structure::of(params);
     let point = OperatingPoint::nominal(params, 0.0);
     let lin = linearize(params, &point).map_err(DesignError::Linearize)?;
-    let continuous = continuous_design_model(&lin.reduced, &structure);
-    let discrete = zoh(&continuous, ts).map_err(DesignError::Discrete)?;
-    let measure = measurement_matrix(&structure);
-    let (n_inputs, n_measured) = (structure.inputs.len(), structure.measured.len());
-    let bandwidths: Vec<f64> = structure
-        .measured
-        .iter()
-        .map(|m| spec.bandwidth(m.closes))
-        .collect();
+    let loop_inputs: Vec<usize> = structure.inputs.iter().map(|i| i.index).collect();
+    let model = SampledPlant::new(
+        params,
+        &structure,
+        &loop_inputs,
+        sensors,
+        computation_delay,
+        ts,
+    )?;
+    let (n, nx) = (model.a.nrows(), structure.states.len());
+    let n_inputs = structure.inputs.len();
 
-    // Inputs scaled to accelerations: u = S u'.
+    // Inputs scaled to accelerations: u = S u'. The regulator weighs the
+    // coordinates the loops hold, w^4 each; delay states carry no weight.
     let inertias: Vec<f64> = structure.inputs.iter().map(|i| i.inertia).collect();
     let scale = DMatrix::from_diagonal(&DVector::from_vec(inertias));
-    let b_scaled = &discrete.b * &scale;
-    let w4 = DVector::from_iterator(n_measured, bandwidths.iter().map(|w| w.powi(4)));
-    let q = measure.transpose() * DMatrix::from_diagonal(&w4) * &measure;
+    let b_scaled = &model.b * &scale;
+    let mut q = DMatrix::zeros(n, n);
+    for m in &structure.measured {
+        q[(m.index, m.index)] = spec.bandwidth(m.closes).powi(4);
+    }
     let r = DMatrix::identity(n_inputs, n_inputs);
-    let x_reg = solve_dare(&discrete.a, &b_scaled, &q, &r).map_err(riccati("regulator"))?;
-    let gain_scaled = gain(&discrete.a, &b_scaled, &r, &x_reg).map_err(riccati("regulator"))?;
+    let x_reg = solve_dare(&model.a, &b_scaled, &q, &r).map_err(riccati("regulator"))?;
+    let gain_scaled = gain(&model.a, &b_scaled, &r, &x_reg).map_err(riccati("regulator"))?;
     let regulator = &scale * gain_scaled;
 
-    // Estimator: W = Ts B' B'^T, V = 1/(Ts (ratio w)^4) (continuous
-    // intensities over one sample).
+    // Estimator: W = Ts B' B'^T on the plant states (continuous
+    // intensities over one sample), none on the delays; V = 1/(Ts (ratio
+    // w)^4) per measurement, w the bandwidth of the loop its coordinate is in.
+    let continuous = design_states_model(&lin.reduced, &structure, &loop_inputs);
     let b_cont_scaled = &continuous.b * &scale;
-    let w_process = &b_cont_scaled * b_cont_scaled.transpose() * ts;
-    let v_meas = DMatrix::from_diagonal(&DVector::from_iterator(
-        n_measured,
-        bandwidths
+    let mut w_process = DMatrix::zeros(n, n);
+    w_process
+        .view_mut((0, 0), (nx, nx))
+        .copy_from(&(&b_cont_scaled * b_cont_scaled.transpose() * ts));
+    let closes = |state: usize| {
+        structure
+            .measured
             .iter()
-            .map(|w| 1.0 / (ts * (spec.estimator_ratio * w).powi(4))),
-    ));
+            .find(|m| structure.states.get(m.index) == Some(&state))
+            .map(|m| spec.bandwidth(m.closes))
+    };
+    let v_diagonal = sensors.measurements().map(|m| {
+        closes(m.state).map_or(f64::NAN, |w| {
+            1.0 / (ts * (spec.estimator_ratio * w).powi(4))
+        })
+    });
+    let v_meas = DMatrix::from_diagonal(&DVector::from_iterator(sensors.len(), v_diagonal));
+    let measure = &model.measure;
     let p_prior = solve_dare(
-        &discrete.a.transpose(),
+        &model.a.transpose(),
         &measure.transpose(),
         &w_process,
         &v_meas,
     )
     .map_err(riccati("estimator"))?;
-    let innovation = &measure * &p_prior * measure.transpose() + &v_meas;
+    let innovation = measure * &p_prior * measure.transpose() + &v_meas;
     let estimator = innovation
         .lu()
-        .solve(&(&measure * &p_prior))
+        .solve(&(measure * &p_prior))
         .ok_or(DesignError::Riccati {
             problem: "estimator",
             error: RiccatiError::Singular("C P C' + V"),
         })?
         .transpose();
 
-    let model = DesignModel {
-        a: discrete.a,
-        b: discrete.b,
-        c: discrete.c,
-        measure,
-    };
-    let closed_loop = eigenvalues(&closed_loop_matrix(&model, &regulator, &estimator))
-        .ok_or(DesignError::Eigen)?;
+    let controller = as_state_space(&model, &regulator, &estimator);
+    let closed_loop = closed_loop_poles(&model, &controller).map_err(|_| DesignError::Eigen)?;
     let largest_modulus = closed_loop.last().map_or(0.0, |l| l.norm());
     if largest_modulus >= 1.0 {
         return Err(DesignError::Unstable { largest_modulus });
@@ -475,43 +488,10 @@ pub fn design(params: &Params<f64>, spec: &LqgSpec) -> Result<Design, DesignErro
         model,
         gain: regulator,
         estimator,
+        controller,
         closed_loop,
         orbit,
     })
-}
-
-/// Plant and controller in one discrete system, state `[dx; dx-]` (the
-/// plant's and the estimator's prediction):
-/// `u = -K (dx- + L (C dx - C dx-))`, `dx-[k+1] = A dx+ + B u`.
-pub fn closed_loop_matrix(
-    model: &DesignModel,
-    gain: &DMatrix<f64>,
-    estimator: &DMatrix<f64>,
-) -> DMatrix<f64> {
-    let (a, b, c) = (&model.a, &model.b, &model.measure);
-    let n = a.nrows();
-    let lc = estimator * c;
-    let i_lc = DMatrix::identity(n, n) - &lc;
-    let a_bk = a - b * gain;
-    let mut m = DMatrix::zeros(2 * n, 2 * n);
-    m.view_mut((0, 0), (n, n)).copy_from(&(a - b * gain * &lc));
-    m.view_mut((0, n), (n, n)).copy_from(&(-(b * gain * &i_lc)));
-    m.view_mut((n, 0), (n, n)).copy_from(&(&a_bk * &lc));
-    m.view_mut((n, n), (n, n)).copy_from(&(&a_bk * &i_lc));
-    m
-}
-
-impl Design {
-    /// Scatters loop inputs into a full u (the rest stays zero).
-    pub fn full_input(&self, du: &DVector<f64>) -> [f64; NU] {
-        let mut u = [0.0; NU];
-        for (input, v) in self.structure.inputs.iter().zip(du.iter()) {
-            if let Some(slot) = u.get_mut(input.index) {
-                *slot = *v;
-            }
-        }
-        u
-    }
 }
 
 #[cfg(test)]

@@ -1,6 +1,7 @@
 //! Loop-at-a-time stability margins of the sampled closed loop, broken at
 //! the plant input: for loop j, the other 16 loops closed, the return ratio
-//! `l_j(z)` of input j around plant and controller, on the unit circle
+//! `l_j(z)` of input j around plant and controller (any [`StateSpace`]
+//! controller on the [`SampledPlant`] with its delays), on the unit circle
 //! `z = e^(i w Ts)` up to the Nyquist frequency. The phase margin is read
 //! where `|l_j| = 1`; the gain margins where `l_j` crosses the negative
 //! real axis: upward (how much more gain) where `|l_j| < 1` and downward
@@ -9,7 +10,8 @@
 
 use nalgebra::{Complex, DMatrix};
 
-use super::design::{Design, DesignModel};
+use super::loop_model::{LoopError, SampledPlant, read_by};
+use super::state_space::StateSpace;
 
 /// Frequencies scanned per decade.
 const PER_DECADE: usize = 400;
@@ -21,8 +23,8 @@ const LOWEST: f64 = 1e-5;
 #[derive(Clone, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct LoopMargins {
-    /// The loop's input (`F_T.1`, ...).
-    pub input: &'static str,
+    /// The loop's input (`F_T_1`, ...).
+    pub input: String,
     /// Gain crossover with the smallest phase margin [rad/s].
     pub crossover: Option<f64>,
     /// Smallest phase margin over the gain crossovers [deg].
@@ -52,21 +54,6 @@ fn response(
     Some(c * shifted.lu().solve(b)? + d)
 }
 
-/// The controller as a discrete system from y to u (see
-/// [`super::design::closed_loop_matrix`]): `A_c = (A - B K)(I - L C)`,
-/// `B_c = (A - B K) L`, `C_c = -K (I - L C)`, `D_c = -K L`.
-fn controller(model: &DesignModel, k: &DMatrix<f64>, l: &DMatrix<f64>) -> [CMatrix; 4] {
-    let n = model.a.nrows();
-    let i_lc = DMatrix::identity(n, n) - l * &model.measure;
-    let a_bk = &model.a - &model.b * k;
-    [
-        complex(&(&a_bk * &i_lc)),
-        complex(&(&a_bk * l)),
-        complex(&(-(k * &i_lc))),
-        complex(&(-(k * l))),
-    ]
-}
-
 /// Return ratio of loop j with the others closed, from `G = K(z) P(z)`
 /// (u = G u at the plant input): `-(G_jj + G_jr (I - G_rr)^-1 G_rj)`.
 fn return_ratio(g: &CMatrix, j: usize) -> Option<Complex<f64>> {
@@ -90,18 +77,19 @@ fn frequencies(ts: f64) -> Vec<f64> {
         .collect()
 }
 
-/// Each loop's margins, in the order of the loop inputs.
-pub fn loop_margins(design: &Design) -> Vec<LoopMargins> {
-    let model = &design.model;
-    let ts = design.spec.sample_period;
-    let (a, b, c) = (
-        complex(&model.a),
-        complex(&model.b),
-        complex(&model.measure),
-    );
-    let loops = design.structure.inputs.len();
-    let zero = CMatrix::zeros(design.structure.measured.len(), loops);
-    let [ac, bc, cc, dc] = controller(model, &design.gain, &design.estimator);
+/// Each loop's margins, in the order of the controller's outputs, for
+/// `controller` closing the loop on `plant` (whose inputs are its outputs).
+pub fn loop_margins(
+    plant: &SampledPlant,
+    controller: &StateSpace,
+) -> Result<Vec<LoopMargins>, LoopError> {
+    let ts = plant.ts;
+    let cy = read_by(plant, controller)?;
+    let (a, b, c) = (complex(&plant.a), complex(&plant.b), complex(&cy));
+    let loops = controller.outputs.len();
+    let zero = CMatrix::zeros(cy.nrows(), loops);
+    let [ac, bc, cc, dc] =
+        [&controller.a, &controller.b, &controller.c, &controller.d].map(complex);
     let omegas = frequencies(ts);
     // l_j(w) for every loop, one row per frequency; None at a pole.
     let curves: Vec<Option<Vec<Complex<f64>>>> = omegas
@@ -112,9 +100,8 @@ pub fn loop_margins(design: &Design) -> Vec<LoopMargins> {
             (0..loops).map(|j| return_ratio(&g, j)).collect()
         })
         .collect();
-    design
-        .structure
-        .input_names()
+    Ok(controller
+        .outputs
         .iter()
         .enumerate()
         .map(|(j, input)| {
@@ -125,14 +112,14 @@ pub fn loop_margins(design: &Design) -> Vec<LoopMargins> {
                 .collect();
             margins_of(input, &points)
         })
-        .collect()
+        .collect())
 }
 
 /// Margins from a sampled curve `(w, l(w))`, crossings by linear
 /// interpolation between neighbouring samples.
-fn margins_of(input: &'static str, points: &[(f64, Complex<f64>)]) -> LoopMargins {
+fn margins_of(input: &str, points: &[(f64, Complex<f64>)]) -> LoopMargins {
     let mut out = LoopMargins {
-        input,
+        input: input.to_owned(),
         crossover: None,
         phase_margin_deg: None,
         gain_margin_up_db: None,

@@ -68,11 +68,33 @@ pub fn zoh(model: &Affine, ts: f64) -> Result<Discrete, DiscreteError> {
     aug.view_mut((0, n + m), (n, p)).copy_from(&model.e);
     aug.view_mut((0, n + m + p), (n, 1)).copy_from(&model.c);
     aug *= ts;
+    // Each input column scaled by a power of two to about the norm of
+    // `A Ts` (and back after, exactly): the exponential's error is relative
+    // to the augmented matrix's norm, which large input columns (1/inertia
+    // of a test mass, 1e3) would otherwise make, swamping A's small entries
+    // (stiffness, 1e-6) and the slow poles they set.
+    let a_norm = aug.view((0, 0), (n, n)).norm().max(f64::MIN_POSITIVE);
+    let scales: Vec<f64> = (n..size)
+        .map(|j| {
+            let column = aug.column(j).norm();
+            if column > 0.0 && column.is_finite() {
+                (a_norm / column).log2().round().exp2()
+            } else {
+                1.0
+            }
+        })
+        .collect();
+    for (j, s) in (n..size).zip(&scales) {
+        aug.column_mut(j).scale_mut(*s);
+    }
     // nalgebra's exp (scaling and squaring, Pade) needs finite input.
     if aug.iter().any(|v| !v.is_finite()) {
         return Err(DiscreteError::NonFinite);
     }
-    let phi = aug.exp();
+    let mut phi = aug.exp();
+    for (j, s) in (n..size).zip(&scales) {
+        phi.column_mut(j).unscale_mut(*s);
+    }
     if phi.iter().any(|v| !v.is_finite()) {
         return Err(DiscreteError::NonFinite);
     }

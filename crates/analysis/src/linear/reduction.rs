@@ -82,6 +82,27 @@ pub fn reduced_blocks() -> Vec<ReducedBlock> {
         .collect()
 }
 
+/// Names and units of the reduced state: an attitude error's entries are
+/// `dth_s.1` to `.3`, other entries keep their names in x.
+pub fn reduced_states() -> Vec<Signal> {
+    let mut states = Vec::with_capacity(NR);
+    for block in reduced_blocks() {
+        if block.is_attitude() {
+            for k in 0..3 {
+                states.push(Signal::new(format!("{}.{}", block.name, k + 1), block.unit));
+            }
+        } else {
+            for i in block.full.clone() {
+                states.push(Signal::new(
+                    names::X.get(i).copied().unwrap_or("?"),
+                    block.unit,
+                ));
+            }
+        }
+    }
+    states
+}
+
 /// The reduced block that `block` of x becomes.
 pub fn reduced_block(block: &blocks::Block) -> Option<ReducedBlock> {
     reduced_blocks()
@@ -141,7 +162,6 @@ impl Reduction {
     pub fn at(x_op: &[f64; NX]) -> Result<Self, ReductionError> {
         let mut t = DMatrix::zeros(NX, NR);
         let mut t_pinv = DMatrix::zeros(NR, NX);
-        let mut states = Vec::with_capacity(NR);
         for block in reduced_blocks() {
             if block.is_attitude() {
                 let q_op = quaternion_at(x_op, block.full.start);
@@ -164,23 +184,18 @@ impl Reduction {
                         t_pinv[(block.range.start + k, block.full.start + j)] =
                             2.0 * flat(&(conj * basis(j)))[k + 1];
                     }
-                    states.push(Signal::new(format!("{}.{}", block.name, k + 1), block.unit));
                 }
             } else {
                 for (r, i) in block.range.clone().zip(block.full.clone()) {
                     t[(i, r)] = 1.0;
                     t_pinv[(r, i)] = 1.0;
-                    states.push(Signal::new(
-                        names::X.get(i).copied().unwrap_or("?"),
-                        block.unit,
-                    ));
                 }
             }
         }
         Ok(Self {
             t,
             t_pinv,
-            states,
+            states: reduced_states(),
             x_op: *x_op,
         })
     }

@@ -25,7 +25,7 @@ use std::path::{Path, PathBuf};
 use dfacs_core::error::Echo;
 use dfacs_core::{Classified, Kind};
 pub use record::{FileNote, ModelHash, RunRecord, Status, Work, model_hash, run_warnings};
-pub use table::{columns, write_csv, write_npz};
+pub use table::{Table, columns};
 
 /// The marker of a run folder whose files are not all written.
 pub const INCOMPLETE: &str = "INCOMPLETE";

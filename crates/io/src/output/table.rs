@@ -1,65 +1,234 @@
-//! The time history as a table: one row per output time, the columns `t`
-//! and the 43 state entries, each named with its unit (`r_M1.3 [m]`).
+//! The time history as a table: one row per output time; the columns `t`,
+//! the 43 state entries, and, where the run recorded them, u as applied
+//! (held command, saturation and actuator noise) and w, then a flown
+//! controller's telemetry: the measurements as it took them (`y.*`), its
+//! commands before saturation (`u_command.*`), its state (`xc.*`) and how
+//! many samples each command was saturated in the interval ending at the
+//! row (`saturated.*`). Each column is named with its unit (`r_M1.3 [m]`).
 
 use std::io::{self, BufWriter};
 use std::path::Path;
 
-use dfacs_core::blocks::{self, containing};
-use dfacs_core::layout::names;
+use dfacs_analysis::control::flight::TelemetryLayout;
+use dfacs_analysis::linear::{Signal, disturbances, full_states, inputs};
 use dfacs_core::simulate::History;
-use dfacs_core::state::NX;
 
 use super::{npz, write_atomic};
 
-/// The column headers: `t [s]` and each state entry as `NAME [UNIT]`.
-pub fn columns() -> Vec<String> {
-    let mut out = vec!["t [s]".to_owned()];
-    for (i, name) in names::X.iter().enumerate() {
-        let unit = containing(&blocks::X, i).map_or("", |b| b.unit);
-        out.push(format!("{name} [{unit}]"));
-    }
-    out
+/// A group of columns: its key in `.npz`, the prefix of its CSV headers,
+/// its signals and its values per row.
+struct Group<'a> {
+    key: &'static str,
+    prefix: &'static str,
+    signals: Vec<Signal>,
+    values: Box<dyn Fn(usize) -> &'a [f64] + 'a>,
+    /// All rows as they lie in memory, where they do (no copy for `.npz`).
+    contiguous: Option<&'a [f64]>,
 }
 
-/// The history as CSV with a header row; numbers in shortest
-/// round-trip form, in exponent notation (`1.7320508075688772e9`).
-pub fn write_csv(path: &Path, history: &History) -> io::Result<()> {
-    write_atomic(path, |out: &mut BufWriter<_>| {
-        let mut csv = csv::Writer::from_writer(out);
-        csv.write_record(columns())?;
-        let mut row = Vec::with_capacity(NX + 1);
-        for (t, x) in history.t.iter().zip(&history.x) {
-            row.clear();
-            row.push(format!("{t:e}"));
-            row.extend(x.iter().map(|v| format!("{v:e}")));
-            csv.write_record(&row)?;
+/// The history and what its telemetry holds.
+pub struct Table<'a> {
+    pub history: &'a History,
+    pub telemetry: Option<&'a TelemetryLayout>,
+    /// Saturation counts per interval, derived from the running totals.
+    saturated: Vec<f64>,
+}
+
+impl<'a> Table<'a> {
+    pub fn new(history: &'a History, telemetry: Option<&'a TelemetryLayout>) -> Self {
+        let mut saturated = Vec::new();
+        if let Some(layout) = telemetry.filter(|_| history.telemetry_width > 0) {
+            let p = layout.commands.len();
+            let start = history.telemetry_width - p;
+            let mut previous = vec![0.0; p];
+            for row in history.telemetry.chunks_exact(history.telemetry_width) {
+                for (k, total) in row[start..].iter().enumerate() {
+                    saturated.push(total - previous[k]);
+                    previous[k] = *total;
+                }
+            }
         }
-        csv.flush()
-    })
+        Self {
+            history,
+            telemetry,
+            saturated,
+        }
+    }
+
+    fn rows(&self) -> usize {
+        self.history.t.len()
+    }
+
+    fn groups(&self) -> Vec<Group<'_>> {
+        let h = self.history;
+        let mut groups = vec![Group {
+            key: "x",
+            prefix: "",
+            signals: full_states(),
+            values: Box::new(move |i| h.x.get(i).map_or(&[][..], |r| &r[..])),
+            contiguous: Some(h.x.as_flattened()),
+        }];
+        if h.u.len() == h.t.len() {
+            groups.push(Group {
+                key: "u",
+                prefix: "",
+                signals: inputs(),
+                values: Box::new(move |i| h.u.get(i).map_or(&[][..], |r| &r[..])),
+                contiguous: Some(h.u.as_flattened()),
+            });
+            groups.push(Group {
+                key: "w",
+                prefix: "",
+                signals: disturbances(),
+                values: Box::new(move |i| h.w.get(i).map_or(&[][..], |r| &r[..])),
+                contiguous: Some(h.w.as_flattened()),
+            });
+        }
+        let width = h.telemetry_width;
+        if let Some(layout) = self.telemetry.filter(|l| width > 0 && l.width() == width) {
+            let (m, p, n) = (
+                layout.measurements.len(),
+                layout.commands.len(),
+                layout.states,
+            );
+            let row = move |i: usize, from: usize, len: usize| {
+                h.telemetry
+                    .get(i * width + from..i * width + from + len)
+                    .unwrap_or(&[])
+            };
+            groups.push(Group {
+                key: "y",
+                prefix: "y.",
+                signals: layout.measurements.clone(),
+                values: Box::new(move |i| row(i, 0, m)),
+                contiguous: None,
+            });
+            groups.push(Group {
+                key: "u_command",
+                prefix: "u_command.",
+                signals: layout.commands.clone(),
+                values: Box::new(move |i| row(i, m, p)),
+                contiguous: None,
+            });
+            groups.push(Group {
+                key: "xc",
+                prefix: "xc.",
+                signals: (1..=n).map(|k| Signal::new(k.to_string(), "")).collect(),
+                values: Box::new(move |i| row(i, m + p, n)),
+                contiguous: None,
+            });
+            let saturated = &self.saturated;
+            groups.push(Group {
+                key: "saturated",
+                prefix: "saturated.",
+                signals: layout
+                    .commands
+                    .iter()
+                    .map(|s| Signal::new(s.name.clone(), "samples"))
+                    .collect(),
+                values: Box::new(move |i| saturated.get(i * p..(i + 1) * p).unwrap_or(&[])),
+                contiguous: None,
+            });
+        }
+        groups
+    }
+
+    /// The column headers: `t [s]` and each entry as `NAME [UNIT]`.
+    pub fn columns(&self) -> Vec<String> {
+        let mut out = vec!["t [s]".to_owned()];
+        for g in self.groups() {
+            for s in &g.signals {
+                out.push(format!("{}{} [{}]", g.prefix, s.name, s.unit));
+            }
+        }
+        out
+    }
+
+    /// The history as CSV with a header row; numbers in shortest
+    /// round-trip form, in exponent notation (`1.7320508075688772e9`).
+    pub fn write_csv(&self, path: &Path) -> io::Result<()> {
+        let groups = self.groups();
+        write_atomic(path, |out: &mut BufWriter<_>| {
+            let mut csv = csv::Writer::from_writer(out);
+            csv.write_record(self.columns())?;
+            let mut row: Vec<String> = Vec::new();
+            for (i, t) in self.history.t.iter().enumerate() {
+                row.clear();
+                row.push(format!("{t:e}"));
+                for g in &groups {
+                    row.extend((g.values)(i).iter().map(|v| format!("{v:e}")));
+                }
+                csv.write_record(&row)?;
+            }
+            csv.flush()
+        })
+    }
+
+    /// The history as `.npz`: `t` (N,) [s] and one (N, k) array per group
+    /// (`x`, `u`, `w`, `y`, `u_command`, `xc`, `saturated`), row i at
+    /// `t[i]`, with `NAME_names` and `NAME_units` text arrays.
+    pub fn write_npz(&self, path: &Path) -> io::Result<()> {
+        let rows = self.rows();
+        let groups = self.groups();
+        let shapes: Vec<[u64; 2]> = groups
+            .iter()
+            .map(|g| [rows as u64, g.signals.len() as u64])
+            .collect();
+        // The telemetry's groups are gathered from its rows; the others lie
+        // in memory as written.
+        let gathered: Vec<Vec<f64>> = groups
+            .iter()
+            .map(|g| match g.contiguous {
+                Some(_) => Vec::new(),
+                None => (0..rows)
+                    .flat_map(|i| (g.values)(i).iter().copied())
+                    .collect(),
+            })
+            .collect();
+        let t_shape = [rows as u64];
+        let mut arrays = vec![npz::Array {
+            name: "t",
+            shape: &t_shape,
+            data: &self.history.t,
+        }];
+        for ((g, shape), flat) in groups.iter().zip(&shapes).zip(&gathered) {
+            arrays.push(npz::Array {
+                name: g.key,
+                shape,
+                data: g.contiguous.unwrap_or(flat),
+            });
+        }
+        let lists: Vec<(String, Vec<String>, [u64; 1])> = groups
+            .iter()
+            .flat_map(|g| {
+                let n = [g.signals.len() as u64];
+                [
+                    (
+                        format!("{}_names", g.key),
+                        g.signals.iter().map(|s| s.name.clone()).collect(),
+                        n,
+                    ),
+                    (
+                        format!("{}_units", g.key),
+                        g.signals.iter().map(|s| s.unit.clone()).collect(),
+                        n,
+                    ),
+                ]
+            })
+            .collect();
+        let texts: Vec<npz::Text<'_>> = lists
+            .iter()
+            .map(|(name, values, shape)| npz::Text {
+                name,
+                shape,
+                values,
+            })
+            .collect();
+        write_atomic(path, |out| npz::write(out, &arrays, &texts).map(drop))
+    }
 }
 
-/// The history as `.npz`: `t` (N,) [s] and `x` (N, 43), row i the state at `t[i]`.
-pub fn write_npz(path: &Path, history: &History) -> io::Result<()> {
-    let rows = history.t.len() as u64;
-    // The rows as they lie in memory: no copy of the history.
-    let x = history.x.as_flattened();
-    write_atomic(path, |out| {
-        npz::write(
-            out,
-            &[
-                npz::Array {
-                    name: "t",
-                    shape: &[rows],
-                    data: &history.t,
-                },
-                npz::Array {
-                    name: "x",
-                    shape: &[rows, NX as u64],
-                    data: x,
-                },
-            ],
-            &[],
-        )
-        .map(drop)
-    })
+/// The columns of a history of t and x only.
+pub fn columns() -> Vec<String> {
+    Table::new(&History::default(), None).columns()
 }

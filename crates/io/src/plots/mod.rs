@@ -10,6 +10,7 @@
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
+use dfacs_core::blocks;
 use dfacs_core::inertial::track;
 use dfacs_core::inputs::ASTRONOMICAL_UNIT;
 use dfacs_core::params::Params;
@@ -282,14 +283,42 @@ fn figures(history: &History, params: &Params<f64>) -> Vec<Figure> {
     let mut out = vec![inertial, spacecraft];
     out.extend((0..ASSEMBLIES).map(test_mass));
     out.push(assemblies);
+    // u as applied, one panel per block, where the run recorded it.
+    if history.u.len() == history.t.len() {
+        let panels = blocks::U
+            .iter()
+            .map(|b| {
+                let series = blocks::range(b)
+                    .enumerate()
+                    .map(|(k, i)| Series {
+                        label: if b.len == 1 {
+                            b.name.to_owned()
+                        } else {
+                            crate::AXES.get(k).copied().unwrap_or("?").to_owned()
+                        },
+                        values: history.u.iter().map(|u| u[i]).collect(),
+                    })
+                    .collect();
+                panel(b.name, b.name, Unit::Si(b.unit), series)
+            })
+            .collect::<Vec<_>>();
+        out.push(Figure {
+            stem: "inputs".into(),
+            title: "Control input u as applied (held command, saturation, actuator noise)".into(),
+            grid: (panels.len().div_ceil(2), 2),
+            panels,
+        });
+    }
     out
 }
 
-/// The stems of the state figures of a run, in order.
+/// The stems of a run's figures, in order (`inputs` where the run
+/// recorded u, as `dfacs simulate` does).
 pub fn figure_stems() -> Vec<String> {
     let mut stems = vec!["inertial".to_owned(), "spacecraft".to_owned()];
     stems.extend((1..=ASSEMBLIES).map(|i| format!("tm{i}")));
     stems.push("oa".to_owned());
+    stems.push("inputs".to_owned());
     stems
 }
 

@@ -1,0 +1,153 @@
+//! Every bad value of the closed-loop tables (`[[sensor]]`, `[controller]`,
+//! `[design]`, `[requirement]`) is refused by `dfacs scenario --check` with
+//! exit status 2 and the field named, before any run.
+
+use std::process::Command;
+
+const DFACS: &str = env!("CARGO_BIN_EXE_dfacs");
+const SHIPPED: &str = include_str!("../scenarios/taiji-closed-loop.toml");
+
+/// (what the shipped text has, what it is replaced by, the field named).
+const CASES: &[(&str, &str, &str)] = &[
+    (
+        "reads = [\"r_M1_1\"]",
+        "reads = [\"r_M9_1\"]",
+        "sensor[0].reads[0]",
+    ),
+    (
+        "reads = [\"r_M1_1\"]",
+        "reads = [\"v_M1_1\"]",
+        "sensor[0].reads",
+    ),
+    (
+        "reads = [\"r_M1_1\"]",
+        "reads = [\"r_M1_2\"]",
+        "sensor[1].reads",
+    ),
+    ("reads = [\"r_M1_1\"]", "reads = []", "sensor[0].reads"),
+    ("asd = 1e-11", "asd = -1e-11", "sensor[0].asd"),
+    ("asd = 1e-11", "asd = [1e-11, 1e-11]", "sensor[0].asd"),
+    (
+        "asd = 1e-11",
+        "asd_table = [[1e-3, 1e-11], [1e-4, 1e-12]]",
+        "sensor[0].asd_table",
+    ),
+    (
+        "asd = 1e-11",
+        "asd_table = [[1e-3, 1e-11], [6.0, 1e-12]]",
+        "sensor[0].asd_table",
+    ),
+    (
+        "asd = 1e-11",
+        "asd = 1e-11\nasd_table = [[1e-3, 1e-11]]",
+        "sensor[0].asd",
+    ),
+    (
+        "asd = 1e-11",
+        "asd = 1e-11\nsample_period = 0.15",
+        "sensor[0].sample_period",
+    ),
+    (
+        "asd = 1e-11",
+        "asd = 1e-11\ndelay = 1000",
+        "sensor[0].delay",
+    ),
+    ("asd = 1e-11", "asd = 1e-11\nspam = 1", "sensor[0]"),
+    (
+        "computation_delay = 1",
+        "computation_delay = 1000",
+        "controller.computation_delay",
+    ),
+    ("type = \"lqg\"", "type = \"pid\"", "controller.type"),
+    (
+        "type = \"lqg\"",
+        "type = \"lqg\"\nfile = \"c.npz\"",
+        "controller.file",
+    ),
+    (
+        "estimator_ratio = 3.0",
+        "estimator_ratio = -3.0",
+        "controller.estimator_ratio",
+    ),
+    (
+        "type = \"lqg\"",
+        "type = \"state-space\"",
+        "controller.sample_period",
+    ),
+    (
+        "band = [1e-4, 3e-2]",
+        "band = [3e-2, 1e-4]",
+        "requirement.band",
+    ),
+    ("level = 3e-15", "level = 0.0", "requirement.level"),
+    ("alpha = 0.05", "alpha = 1.5", "requirement.alpha"),
+    (
+        "test_masses = [1]",
+        "test_masses = [3]",
+        "requirement.test_masses[0]",
+    ),
+    ("axes = [\"x\"]", "axes = [\"w\"]", "requirement.axes[0]"),
+    (
+        "axes = [\"x\"]",
+        "axes = [\"x\", \"x\"]",
+        "requirement.axes",
+    ),
+    (
+        "[requirement]",
+        "[design.params]\nm_s = -1.0\n\n[requirement]",
+        "design.params",
+    ),
+];
+
+#[test]
+fn every_bad_value_is_refused_with_its_field() {
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    for (k, (from, to, field)) in CASES.iter().enumerate() {
+        assert!(
+            SHIPPED.contains(from),
+            "case {k}: the shipped text has {from}"
+        );
+        let path = dir.path().join(format!("case{k}.toml"));
+        std::fs::write(&path, SHIPPED.replacen(from, to, 1)).expect("writes");
+        let out = Command::new(DFACS)
+            .args(["scenario", "--check"])
+            .arg(&path)
+            .output()
+            .expect("runs");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "case {k} ({to}): {stderr}");
+        assert!(
+            stderr.contains(field),
+            "case {k} ({to}) names {field}: {stderr}"
+        );
+    }
+}
+
+/// A state-space controller file that does not fit is refused, its
+/// variable named.
+#[test]
+fn a_bad_controller_file_is_refused_with_its_variable() {
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let controller = r#"{"Ac": [[0.5]], "Bc": [[1.0, 2.0]], "Cc": [[1.0]], "Dc": [[0.0]],
+        "Ts": 0.1, "input_names": ["r_M1_1"], "output_names": ["F_T_1"]}"#;
+    std::fs::write(dir.path().join("c.json"), controller).expect("writes");
+    let start = SHIPPED.find("[controller]").expect("a controller");
+    let end = SHIPPED
+        .find("# What the controller measures")
+        .expect("sensors");
+    let text = format!(
+        "{}[controller]\ntype = \"state-space\"\nfile = \"c.json\"\n\n{}",
+        &SHIPPED[..start],
+        &SHIPPED[end..]
+    );
+    let path = dir.path().join("s.toml");
+    std::fs::write(&path, text).expect("writes");
+    let out = Command::new(DFACS)
+        .args(["scenario", "--check"])
+        .arg(&path)
+        .output()
+        .expect("runs");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("controller.file: Bc"), "{stderr}");
+}
