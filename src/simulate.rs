@@ -263,7 +263,11 @@ fn write_closed_loop(
     use std::fmt::Write as _;
     let record = LoopRecord::new(flown)?;
     write_controller(&dir.join("controller.json"), &record)?;
-    controller_file::write_npz(&dir.join("controller.npz"), &flown.controller)?;
+    controller_file::write_npz(
+        &dir.join("controller.npz"),
+        &flown.controller,
+        &record.provenance(),
+    )?;
     write_log(&dir.join("residual.npz"), log)?;
     let mut summary = String::new();
     let figures = [

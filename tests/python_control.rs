@@ -85,6 +85,7 @@ fn a_python_control_design_flies_with_its_own_poles() {
         "{}",
         String::from_utf8_lossy(&run.stderr)
     );
+    fly_the_same_from_a_mat_file(out, &text[..start], &text[end..]);
     let record: serde_json::Value = serde_json::from_str(
         &std::fs::read_to_string(out.join("run/controller.json")).expect("controller.json"),
     )
@@ -155,4 +156,49 @@ fn mean(g: &[(f64, f64)]) -> (f64, f64) {
         g.iter().map(|z| z.0).sum::<f64>() / n,
         g.iter().map(|z| z.1).sum::<f64>() / n,
     )
+}
+
+/// The same controller saved by scipy.io.savemat (numbers only; the names
+/// given in the scenario) flies the same history, bit for bit.
+fn fly_the_same_from_a_mat_file(out: &Path, before: &str, after: &str) {
+    let script = "import sys, json, numpy as np, scipy.io\n\
+                  d = np.load(sys.argv[1] + '/controller.npz')\n\
+                  scipy.io.savemat(sys.argv[1] + '/controller.mat', {k: d[k] for k in ['Ac', 'Bc', 'Cc', 'Dc', 'Ts']})\n\
+                  print(json.dumps([list(map(str, d['input_names'])), list(map(str, d['output_names']))]))";
+    let saved = Command::new("python3")
+        .args(["-c", script])
+        .arg(out)
+        .output()
+        .expect("runs");
+    assert!(
+        saved.status.success(),
+        "{}",
+        String::from_utf8_lossy(&saved.stderr)
+    );
+    let names: (Vec<String>, Vec<String>) =
+        serde_json::from_slice(&saved.stdout).expect("the names");
+    let scenario = format!(
+        "{before}[controller]\ntype = \"state-space\"\nfile = \"controller.mat\"\n\
+         computation_delay = 1\ninput_names = {}\noutput_names = {}\n\n{after}",
+        serde_json::to_string(&names.0).expect("JSON"),
+        serde_json::to_string(&names.1).expect("JSON")
+    )
+    .replace("span = 86400.0", "span = 20.0");
+    std::fs::write(out.join("fly-mat.toml"), scenario).expect("writes");
+    let run = Command::new(DFACS)
+        .args(["simulate", "-q", "-o"])
+        .arg(out.join("run-mat"))
+        .arg(out.join("fly-mat.toml"))
+        .output()
+        .expect("runs");
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let history = |run: &str| std::fs::read(out.join(run).join("history.csv")).expect("history");
+    assert!(
+        history("run") == history("run-mat"),
+        "the .mat controller flies alike"
+    );
 }

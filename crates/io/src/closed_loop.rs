@@ -17,7 +17,7 @@ use serde::Serialize;
 
 use crate::AXES;
 use crate::loop_spec::{ControllerSource, RequirementSpec};
-use crate::output::{npz, write_atomic};
+use crate::output::{model_hash, npz, write_atomic};
 use crate::scenario::FlownLoop;
 
 /// The controller flown, in brief (its matrices are in `controller.npz`).
@@ -118,6 +118,38 @@ impl<'a> LoopRecord<'a> {
             flown: figures,
             design: flown.design.as_ref().map(DesignRecord::new).transpose()?,
         })
+    }
+}
+
+impl LoopRecord<'_> {
+    /// Where the flown controller came from, for `controller.npz`: the
+    /// program, the generated model, and an LQG's weights and design model.
+    pub fn provenance(&self) -> Vec<(&'static str, String)> {
+        let model = model_hash();
+        let mut notes = vec![
+            ("program", "dfacs".to_owned()),
+            ("program_version", env!("CARGO_PKG_VERSION").to_owned()),
+            ("model_derive_sha256", model.derive_sha256.to_owned()),
+        ];
+        match &self.design {
+            Some(design) => notes.push((
+                "design",
+                format!(
+                    "LQG designed by dfacs on the reduced model at the nominal operating point of \
+                     the run's design parameters (run.json: design_params, else params), with the \
+                     sensors and delays of controller.json; weights {}",
+                    serde_json::to_string(design.spec).unwrap_or_default()
+                ),
+            )),
+            None => notes.push((
+                "design",
+                format!(
+                    "flown as read from {}",
+                    self.controller.file.as_deref().unwrap_or("?")
+                ),
+            )),
+        }
+        notes
     }
 }
 

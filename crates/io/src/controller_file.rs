@@ -358,8 +358,10 @@ fn read_mat(bytes: &[u8]) -> Result<Variables, FileError> {
     })
 }
 
-/// Writes `controller` as `.npz` (numpy's C order; names as numpy text).
-pub fn write_npz(path: &Path, controller: &StateSpace) -> io::Result<()> {
+/// Writes `controller` as `.npz` (numpy's C order; names as numpy text),
+/// with `notes`, text scalars that say where it came from (ignored when
+/// read).
+pub fn write_npz(path: &Path, controller: &StateSpace, notes: &[(&str, String)]) -> io::Result<()> {
     let matrix = |m: &DMatrix<f64>| {
         (
             vec![m.nrows() as u64, m.ncols() as u64],
@@ -388,7 +390,8 @@ pub fn write_npz(path: &Path, controller: &StateSpace) -> io::Result<()> {
         [controller.inputs.len() as u64],
         [controller.outputs.len() as u64],
     ];
-    let texts = [
+    let note_values: Vec<[String; 1]> = notes.iter().map(|(_, v)| [v.clone()]).collect();
+    let mut texts = vec![
         npz::Text {
             name: "input_names",
             shape: &shapes[0],
@@ -400,6 +403,16 @@ pub fn write_npz(path: &Path, controller: &StateSpace) -> io::Result<()> {
             values: &controller.outputs,
         },
     ];
+    texts.extend(
+        notes
+            .iter()
+            .zip(&note_values)
+            .map(|((name, _), value)| npz::Text {
+                name,
+                shape: &[],
+                values: value,
+            }),
+    );
     write_atomic(path, |out| {
         let mut buffer = Cursor::new(Vec::new());
         npz::write(&mut buffer, &arrays, &texts)?;

@@ -59,12 +59,16 @@ pub const MAX_DISTURBANCES: usize = 100;
 /// blocks of u times blocks of x, a few hundred).
 pub const MAX_FEEDBACK_TERMS: usize = 1000;
 
-/// Bytes of a history row in memory: t and x as f64.
-const ROW_BYTES: f64 = 8.0 * (NX as f64 + 1.0);
+/// Values of a history row besides a flown controller's telemetry: t, x,
+/// u and w.
+const ROW_VALUES: usize = 1 + NX + NU + NW;
 
-/// Bytes of a history row in files, estimated: the CSV's shortest
-/// round-trip numbers (about 23 characters with the comma) and the `.npz`.
-const ROW_FILE_BYTES: f64 = 23.0 * (NX as f64 + 1.0) + ROW_BYTES;
+/// Bytes of a history row of `values` numbers in files, estimated: the
+/// CSV's shortest round-trip numbers (about 23 characters with the comma)
+/// and the `.npz`'s 8.
+fn row_file_bytes(values: f64) -> f64 {
+    (23.0 + 8.0) * values
+}
 
 /// How far an initial quaternion offset (`dq_*`) may be from unit length.
 pub const OFFSET_QUATERNION_TOLERANCE: f64 = 1e-9;
@@ -121,8 +125,10 @@ pub struct Scenario {
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Limits {
-    /// Most output rows: the history is held in memory (352 bytes a row)
-    /// and written as CSV and `.npz` (about 1.4 kB a row).
+    /// Most output rows: the history is held in memory (8 bytes a value:
+    /// t, x, u, w, 672 bytes, and a flown controller's telemetry, 816 more
+    /// for the shipped LQG) and written as CSV and `.npz` (about four
+    /// times as much).
     pub output_rows: f64,
     /// Most integrator steps: RK4's span / step, an adaptive run's span /
     /// max_step and one per control sample; also the adaptive methods'
@@ -137,8 +143,8 @@ pub struct Limits {
 
 impl Default for Limits {
     /// Room for every shipped scenario (the closed-loop day takes 864,000
-    /// samples and about as many steps): a history of at most 352 MB, and
-    /// minutes of work at the model's speed.
+    /// samples and about as many steps): a history of at most 1.5 GB with
+    /// the shipped LQG's telemetry, and minutes of work at the model's speed.
     fn default() -> Self {
         Limits {
             output_rows: 1e6,
@@ -746,9 +752,10 @@ impl Scenario {
                 "output_interval",
                 format!(
                     "gives {rows:.2e} output rows ({:.1} GB of history in memory, about {:.1} GB \
-                     of files), more than limits.output_rows = {}; raise it in [limits] to run it",
-                    rows * ROW_BYTES / 1e9,
-                    rows * ROW_FILE_BYTES / 1e9,
+                     of files, before a controller's telemetry), more than \
+                     limits.output_rows = {}; raise it in [limits] to run it",
+                    rows * 8.0 * ROW_VALUES as f64 / 1e9,
+                    rows * row_file_bytes(ROW_VALUES as f64) / 1e9,
                     Num(self.limits.output_rows)
                 ),
             ));
