@@ -3,9 +3,11 @@
 //! saturation give the same history, every signal and every bit.
 
 use std::path::Path;
-use std::process::Command;
 
-const DFACS: &str = env!("CARGO_BIN_EXE_dfacs");
+mod common;
+
+use common::{closed_loop_with, simulate_into};
+
 const SHIPPED: &str = include_str!("../scenarios/taiji-closed-loop.toml");
 
 /// The arrays of an `.npz` file, as raw `.npy` bytes by name.
@@ -23,44 +25,25 @@ fn arrays(path: &Path) -> Vec<(String, Vec<u8>)> {
         .collect()
 }
 
-fn simulate(scenario: &Path, out: &Path) {
-    let run = Command::new(DFACS)
-        .args(["simulate", "-q", "-o"])
-        .arg(out)
-        .arg(scenario)
-        .output()
-        .expect("runs");
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
-}
-
 #[test]
 fn the_lqg_written_out_flies_again_bit_for_bit() {
     let dir = tempfile::tempdir().expect("a temporary folder");
     let d = dir.path();
     let short = SHIPPED.replace("span = 86400.0", "span = 60.0");
     std::fs::write(d.join("lqg.toml"), &short).expect("writes");
-    simulate(&d.join("lqg.toml"), &d.join("lqg"));
+    simulate_into(&d.join("lqg.toml"), &d.join("lqg"));
     std::fs::copy(d.join("lqg/controller.npz"), d.join("controller.npz")).expect("copies");
     // The LQG's limits per actuator kind, as saturation per block of u.
-    let start = short.find("[controller]").expect("a controller");
-    let end = short
-        .find("# What the controller measures")
-        .expect("the sensors");
-    let flown = format!(
-        "{}[controller]\ntype = \"state-space\"\nfile = \"controller.npz\"\n\
-         computation_delay = 1\nsaturation = {{ F_T = [1e-4, 1e-4, 1e-4], \
+    let flown = closed_loop_with(
+        "[controller]\ntype = \"state-space\"\nfile = \"controller.npz\"\n\
+         computation_delay = 1\nsaturation = { F_T = [1e-4, 1e-4, 1e-4], \
          M_T = [1e-4, 1e-4, 1e-4], M_E1 = [1e-10, 1e-10, 1e-10], \
          F_E2 = [1e-9, 1e-9, 1e-9], M_E2 = [1e-10, 1e-10, 1e-10], tau_1 = 1e-3, \
-         tau_2 = 1e-3 }}\n\n{}",
-        &short[..start],
-        &short[end..]
+         tau_2 = 1e-3 }",
+        60.0,
     );
     std::fs::write(d.join("file.toml"), flown).expect("writes");
-    simulate(&d.join("file.toml"), &d.join("file"));
+    simulate_into(&d.join("file.toml"), &d.join("file"));
     let (a, b) = (
         arrays(&d.join("lqg/history.npz")),
         arrays(&d.join("file/history.npz")),

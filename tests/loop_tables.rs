@@ -4,6 +4,10 @@
 
 use std::process::Command;
 
+mod common;
+
+use common::closed_loop_with;
+
 const DFACS: &str = env!("CARGO_BIN_EXE_dfacs");
 const SHIPPED: &str = include_str!("../scenarios/taiji-closed-loop.toml");
 
@@ -131,14 +135,9 @@ fn a_bad_controller_file_is_refused_with_its_variable() {
     let controller = r#"{"Ac": [[0.5]], "Bc": [[1.0, 2.0]], "Cc": [[1.0]], "Dc": [[0.0]],
         "Ts": 0.1, "input_names": ["r_M1_1"], "output_names": ["F_T_1"]}"#;
     std::fs::write(dir.path().join("c.json"), controller).expect("writes");
-    let start = SHIPPED.find("[controller]").expect("a controller");
-    let end = SHIPPED
-        .find("# What the controller measures")
-        .expect("sensors");
-    let text = format!(
-        "{}[controller]\ntype = \"state-space\"\nfile = \"c.json\"\n\n{}",
-        &SHIPPED[..start],
-        &SHIPPED[end..]
+    let text = closed_loop_with(
+        "[controller]\ntype = \"state-space\"\nfile = \"c.json\"",
+        86400.0,
     );
     let path = dir.path().join("s.toml");
     std::fs::write(&path, text).expect("writes");

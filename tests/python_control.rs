@@ -12,6 +12,8 @@ use std::process::Command;
 
 mod common;
 
+use common::{closed_loop_with, simulate_into};
+
 const DFACS: &str = env!("CARGO_BIN_EXE_dfacs");
 
 fn poles(value: &serde_json::Value) -> Vec<(f64, f64)> {
@@ -62,30 +64,13 @@ fn a_python_control_design_flies_with_its_own_poles() {
         String::from_utf8_lossy(&design.stderr)
     );
     // The shipped scenario with the file's controller, for 20 s.
-    let text = std::fs::read_to_string(&scenario).expect("reads");
-    let start = text.find("[controller]").expect("a [controller]");
-    let end = text
-        .find("# What the controller measures")
-        .expect("the sensors");
-    let flown = format!(
-        "{}[controller]\ntype = \"state-space\"\nfile = \"controller.npz\"\ncomputation_delay = 1\n\n{}",
-        &text[..start],
-        &text[end..]
-    )
-    .replace("span = 86400.0", "span = 20.0");
-    std::fs::write(out.join("fly.toml"), flown).expect("writes");
-    let run = Command::new(DFACS)
-        .args(["simulate", "-q", "-o"])
-        .arg(out.join("run"))
-        .arg(out.join("fly.toml"))
-        .output()
-        .expect("runs");
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
+    let flown = closed_loop_with(
+        "[controller]\ntype = \"state-space\"\nfile = \"controller.npz\"\ncomputation_delay = 1",
+        20.0,
     );
-    fly_the_same_from_a_mat_file(out, &text[..start], &text[end..]);
+    std::fs::write(out.join("fly.toml"), flown).expect("writes");
+    simulate_into(&out.join("fly.toml"), &out.join("run"));
+    fly_the_same_from_a_mat_file(out);
     let record: serde_json::Value = serde_json::from_str(
         &std::fs::read_to_string(out.join("run/controller.json")).expect("controller.json"),
     )
@@ -160,7 +145,7 @@ fn mean(g: &[(f64, f64)]) -> (f64, f64) {
 
 /// The same controller saved by scipy.io.savemat (numbers only; the names
 /// given in the scenario) flies the same history, bit for bit.
-fn fly_the_same_from_a_mat_file(out: &Path, before: &str, after: &str) {
+fn fly_the_same_from_a_mat_file(out: &Path) {
     let script = "import sys, json, numpy as np, scipy.io\n\
                   d = np.load(sys.argv[1] + '/controller.npz')\n\
                   scipy.io.savemat(sys.argv[1] + '/controller.mat', {k: d[k] for k in ['Ac', 'Bc', 'Cc', 'Dc', 'Ts']})\n\
@@ -177,25 +162,17 @@ fn fly_the_same_from_a_mat_file(out: &Path, before: &str, after: &str) {
     );
     let names: (Vec<String>, Vec<String>) =
         serde_json::from_slice(&saved.stdout).expect("the names");
-    let scenario = format!(
-        "{before}[controller]\ntype = \"state-space\"\nfile = \"controller.mat\"\n\
-         computation_delay = 1\ninput_names = {}\noutput_names = {}\n\n{after}",
-        serde_json::to_string(&names.0).expect("JSON"),
-        serde_json::to_string(&names.1).expect("JSON")
-    )
-    .replace("span = 86400.0", "span = 20.0");
-    std::fs::write(out.join("fly-mat.toml"), scenario).expect("writes");
-    let run = Command::new(DFACS)
-        .args(["simulate", "-q", "-o"])
-        .arg(out.join("run-mat"))
-        .arg(out.join("fly-mat.toml"))
-        .output()
-        .expect("runs");
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
+    let scenario = closed_loop_with(
+        &format!(
+            "[controller]\ntype = \"state-space\"\nfile = \"controller.mat\"\n\
+             computation_delay = 1\ninput_names = {}\noutput_names = {}",
+            serde_json::to_string(&names.0).expect("JSON"),
+            serde_json::to_string(&names.1).expect("JSON")
+        ),
+        20.0,
     );
+    std::fs::write(out.join("fly-mat.toml"), scenario).expect("writes");
+    simulate_into(&out.join("fly-mat.toml"), &out.join("run-mat"));
     let history = |run: &str| std::fs::read(out.join(run).join("history.csv")).expect("history");
     assert!(
         history("run") == history("run-mat"),

@@ -345,3 +345,30 @@ pub fn with_default_signals(cmd: &mut std::process::Command) -> &mut std::proces
         })
     }
 }
+
+/// The shipped closed-loop scenario (`scenarios/taiji-closed-loop.toml`)
+/// with `table` in place of its `[controller]` table and `span` seconds.
+pub fn closed_loop_with(table: &str, span: f64) -> String {
+    let shipped = include_str!("../../scenarios/taiji-closed-loop.toml");
+    let start = shipped.find("[controller]").expect("a [controller]");
+    let end = shipped
+        .find("# What the controller measures")
+        .expect("the sensors after it");
+    format!("{}{table}\n\n{}", &shipped[..start], &shipped[end..])
+        .replace("span = 86400.0", &format!("span = {span:?}"))
+}
+
+/// `dfacs simulate -q -o OUT SCENARIO`, which must succeed.
+pub fn simulate_into(scenario: &std::path::Path, out: &std::path::Path) {
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_dfacs"))
+        .args(["simulate", "-q", "-o"])
+        .arg(out)
+        .arg(scenario)
+        .output()
+        .expect("dfacs runs");
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+}
