@@ -124,6 +124,18 @@ pub fn run(args: &SimulateArgs) -> Result<(), Failure> {
         .resolve(&origin, folder_of(args.scenario.as_deref()))
         .map_err(|e| Failure::input(e.to_string()))?;
     let (control, flown) = control_input(inputs.law, &resolved, &origin)?;
+    // One entry per control sample, bounded by the scenario's limits.
+    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+    let samples = flown
+        .as_ref()
+        .map_or(0, |f| (resolved.span / f.controller.ts) as usize + 2);
+    let width = flown.as_ref().map_or(0, |f| f.telemetry.width());
+    // Checked before the folder is touched.
+    let mut per_sample = if args.per_sample {
+        Some(sample_log(&resolved, flown.as_ref(), samples, width)?)
+    } else {
+        None
+    };
     let dir = args
         .output
         .clone()
@@ -131,18 +143,7 @@ pub fn run(args: &SimulateArgs) -> Result<(), Failure> {
     let folder = RunFolder::create(&dir).map_err(|e| Failure::of(&e))?;
 
     let mut noise = inputs.noise;
-    // One entry per control sample, bounded by the scenario's limits.
-    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
-    let samples = flown
-        .as_ref()
-        .map_or(0, |f| (resolved.span / f.controller.ts) as usize + 2);
     let mut residual = ResidualLog::with_capacity(samples);
-    let width = flown.as_ref().map_or(0, |f| f.telemetry.width());
-    let mut per_sample = if args.per_sample {
-        Some(sample_log(&resolved, flown.as_ref(), samples, width)?)
-    } else {
-        None
-    };
     let params = &resolved.params;
     let mut log_sample = |s: &Sample<'_>| {
         residual.record(s, params);
@@ -358,7 +359,7 @@ fn sample_log(
     let limit = resolved.limits.per_sample_bytes;
     if bytes > limit {
         return Err(Failure::input(format!(
-            "--per-sample: {samples} samples of {} values need {:.2e} bytes, more than \
+            "--per-sample: about {samples} samples of {} values need {:.2e} bytes, more than \
              limits.per_sample_bytes = {limit:e}; raise it in [limits] or shorten the span",
             1 + NX + NU + NW + width,
             bytes

@@ -150,3 +150,104 @@ fn a_bad_controller_file_is_refused_with_its_variable() {
     assert_eq!(out.status.code(), Some(2), "{stderr}");
     assert!(stderr.contains("controller.file: Bc"), "{stderr}");
 }
+
+/// `--per-sample` beyond `limits.per_sample_bytes` is refused before the
+/// run folder is made; within it, `samples.npz` holds every control sample,
+/// and its telemetry at an output time is the history's there.
+#[test]
+fn the_per_sample_log_is_bounded_and_agrees_with_the_history() {
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let day = dir.path().join("day.toml");
+    std::fs::write(&day, SHIPPED).expect("writes");
+    let refused = Command::new(DFACS)
+        .args(["simulate", "--per-sample", "-q", "-o"])
+        .arg(dir.path().join("day"))
+        .arg(&day)
+        .output()
+        .expect("runs");
+    let stderr = String::from_utf8_lossy(&refused.stderr);
+    assert_eq!(refused.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("limits.per_sample_bytes"), "{stderr}");
+    assert!(
+        !dir.path().join("day").exists(),
+        "no folder for a refused run"
+    );
+
+    let short = dir.path().join("short.toml");
+    std::fs::write(&short, SHIPPED.replace("span = 86400.0", "span = 30.0")).expect("writes");
+    let out = dir.path().join("short");
+    let run = Command::new(DFACS)
+        .args(["simulate", "--per-sample", "-q", "-o"])
+        .arg(&out)
+        .arg(&short)
+        .output()
+        .expect("runs");
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let read = |file: &str, name: &str| -> (Vec<u64>, Vec<f64>) {
+        let archive = std::fs::File::open(out.join(file)).expect("opens");
+        let mut zip = zip::ZipArchive::new(archive).expect("a zip");
+        let entry = zip.by_name(&format!("{name}.npy")).expect("the array");
+        let npy = npyz::NpyFile::new(entry).expect("an npy");
+        (npy.shape().to_vec(), npy.into_vec::<f64>().expect("f64"))
+    };
+    let (t_shape, t) = read("samples.npz", "t");
+    assert_eq!(t_shape, [300], "30 s at 10 Hz");
+    let (y_shape, y) = read("samples.npz", "y");
+    let (row_t_shape, row_t) = read("history.npz", "t");
+    let (_, row_y) = read("history.npz", "y");
+    let m = y_shape[1] as usize;
+    // Output rows every 10 s: samples 0, 100, 200 (the span's end starts none).
+    for (row, time) in row_t.iter().enumerate().take(row_t_shape[0] as usize - 1) {
+        let k = t.iter().position(|s| s == time).expect("a sample there");
+        assert_eq!(
+            row_y[row * m..(row + 1) * m],
+            y[k * m..(k + 1) * m],
+            "t = {time}"
+        );
+    }
+}
+
+/// `--fail-on-violation`: a complete run that breaks its requirement exits
+/// with status 3 and still writes compliance.json.
+#[test]
+fn a_violation_exits_with_status_3() {
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    // A star tracker's attitude noise through the spacecraft-attitude loop
+    // fails TM1 x by about ten times.
+    let text = SHIPPED
+        .replace(
+            "asd = 1e-8                    # [rad/sqrt(Hz)]\n\n[[sensor]]\nname = \"OA",
+            "asd = 5e-6\n\n[[sensor]]\nname = \"OA",
+        )
+        .replace("span = 86400.0", "span = 3000.0");
+    assert!(
+        text.contains("asd = 5e-6"),
+        "the DWS sensor became a star tracker"
+    );
+    let path = dir.path().join("s.toml");
+    std::fs::write(&path, text).expect("writes");
+    let out = dir.path().join("run");
+    let run = Command::new(DFACS)
+        .args(["simulate", "--fail-on-violation", "-q", "-o"])
+        .arg(&out)
+        .arg(&path)
+        .output()
+        .expect("runs");
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(3), "{stderr}");
+    let compliance: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(out.join("compliance.json")).expect("compliance.json"),
+    )
+    .expect("JSON");
+    assert_eq!(compliance["pass"], false);
+    assert!(
+        compliance["axes"][0]["worst_ratio"]
+            .as_f64()
+            .expect("a ratio")
+            > 3.0
+    );
+}
