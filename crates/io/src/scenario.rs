@@ -3,9 +3,11 @@
 //! A scenario names the parameters (partial overrides of the Taiji default,
 //! the names of the `dfacs rhs` JSON), the initial state (offsets from the
 //! nominal operating point), the integrator and its tolerances, the span
-//! and output interval, the control law (a linear feedback, or the LQG
-//! controller designed on the linear model), the disturbance models and
-//! seeded noise.
+//! and output interval, the control law (a linear feedback, or a discrete
+//! controller flown with its sensors and delays: the LQG designed on the
+//! linear model, or one from a file; `crate::loop_spec`), the requirement
+//! a closed-loop run is judged against, the disturbance models and seeded
+//! noise.
 //! [`Scenario::parse`] reads it strictly (unknown fields are errors that
 //! name the line); [`Scenario::resolve`] checks the physics and builds what
 //! the driver runs. The embedded default is `scenarios/taiji-default.toml`.
