@@ -103,6 +103,32 @@ const CASES: &[(&str, &str, &str)] = &[
     ),
 ];
 
+/// The closed-loop tables without a `[controller]` are refused, named.
+#[test]
+fn loop_tables_without_a_controller_are_refused() {
+    let default = include_str!("../scenarios/taiji-default.toml");
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    for (k, (table, field)) in [
+        ("[[sensor]]\nname = \"s\"\nreads = [\"r_M1_1\"]\n", "sensor"),
+        ("[design.params]\nm_S = 400.0\n", "design"),
+        ("[requirement]\nband = [1e-4, 3e-2]\nlevel = 3e-15\ntest_masses = [1]\naxes = [\"x\"]\n", "requirement"),
+    ]
+    .iter()
+    .enumerate()
+    {
+        let path = dir.path().join(format!("s{k}.toml"));
+        std::fs::write(&path, format!("{default}\n{table}")).expect("writes");
+        let out = Command::new(DFACS)
+            .args(["scenario", "--check"])
+            .arg(&path)
+            .output()
+            .expect("runs");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{stderr}");
+        assert!(stderr.contains(&format!(": {field}: ")), "{field}: {stderr}");
+    }
+}
+
 #[test]
 fn every_bad_value_is_refused_with_its_field() {
     let dir = tempfile::tempdir().expect("a temporary folder");

@@ -192,8 +192,8 @@ def jacobian_values(
     return (vx[0], vu[0], vw[0]) if single else (vx, vu, vw)
 
 
-class Run(TypedDict):
-    """What `simulate` returns: the output rows and the run's record."""
+class _Run(TypedDict):
+    """The keys of every `Run`."""
 
     t: Array
     """(N,) [s], the output times."""
@@ -211,6 +211,26 @@ class Run(TypedDict):
     """run.json's record: program, version, model hashes, origin, status,
     the resolved scenario (every parameter, x0, tolerances), work, warnings,
     columns."""
+
+
+class Run(_Run, total=False):
+    """What `simulate` returns: the output rows and the run's record; where
+    the scenario flies a `[controller]`, its signals at each row too (as
+    `history.npz` holds them), each with its `*_names`."""
+
+    y: Array
+    """(N, m), the measurements as the controller took them."""
+    y_names: List[str]
+    u_command: Array
+    """(N, p), its commands before saturation."""
+    u_command_names: List[str]
+    xc: Array
+    """(N, n), its state."""
+    xc_names: List[str]
+    saturated: Array
+    """(N, p), the samples each command was saturated in the interval
+    ending at the row."""
+    saturated_names: List[str]
 
 
 def simulate(scenario: Union[str, os.PathLike, Mapping[str, Any]]) -> Run:

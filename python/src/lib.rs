@@ -3,6 +3,7 @@
 //! half (`dfacs/__init__.py`) gives defaults, shapes and dicts. Errors are
 //! `ValueError` with the messages of the `dfacs` command line.
 
+use dfacs_analysis::control::flight::TelemetryLayout;
 use dfacs_core::blocks::signal_name as layout_signal_name;
 use dfacs_core::layout::names;
 use dfacs_core::model::Model;
@@ -11,7 +12,7 @@ use dfacs_core::simulate::{History, SampledNoise, Simulation, simulate_until};
 use dfacs_core::state::{NU, NW, NX, nominal};
 use dfacs_core::{Classified, Kind};
 use dfacs_generated::{NP, rhs_and_jacobians as fused};
-use dfacs_io::output::{RunRecord, Status, Work, run_warnings};
+use dfacs_io::output::{RunRecord, Status, Table, Work, run_warnings};
 use dfacs_io::params::{ParamsJson, ParamsOverride};
 use dfacs_io::rhs_json::RequestError;
 use dfacs_io::scenario::{MAX_SCENARIO_BYTES, Scenario};
@@ -318,6 +319,8 @@ fn jacobian_values<'py>(
 /// What a run gives back to Python: plain data, made without the GIL.
 struct Run {
     history: History,
+    /// What a flown controller's telemetry holds, where the run flew one.
+    telemetry: Option<TelemetryLayout>,
     error: Option<(Kind, String)>,
     /// `run.json`'s record without its file list, as JSON.
     metadata: String,
@@ -374,7 +377,7 @@ fn run_scenario(
     let (resolved, inputs) = scenario
         .resolve(origin, folder)
         .map_err(|e| e.to_string())?;
-    let (control, _flown) = inputs
+    let (control, flown) = inputs
         .law
         .into_control(&resolved.params)
         .map_err(|e| format!("{origin}: controller: {e}"))?;
@@ -411,6 +414,7 @@ fn run_scenario(
     let metadata = serde_json::to_string(&record).map_err(|e| e.to_string())?;
     Ok(Run {
         error: outcome.error.map(|e| (e.kind(), e.to_string())),
+        telemetry: flown.map(|f| f.telemetry),
         history: outcome.history,
         metadata,
         warnings,
@@ -430,7 +434,9 @@ fn table<'py, const M: usize>(
 /// Runs a scenario: TOML text (`source` "toml"), the JSON of a dict
 /// ("json") or the TOML file at path `text` ("path"); `origin` names it in
 /// errors. Returns a dict: `t` (N,), `x` (N, NX), `u` (N, NU), `w` (N, NW)
-/// at the output rows, `status` ("complete", or "failed: why"), the
+/// at the output rows; where the scenario flies a `[controller]`, its `y`,
+/// `u_command`, `xc` and `saturated` (N, k) with `NAME_names`, as
+/// `history.npz`; `status` ("complete", or "failed: why"), the
 /// `warnings` and the `metadata` JSON (`run.json`'s record). The GIL is
 /// released while it runs; a signal handler's exception (Ctrl-C's
 /// KeyboardInterrupt) stops it after its step and raises KeyboardInterrupt.
@@ -486,6 +492,21 @@ fn simulate<'py>(
     dict.set_item("x", table(py, &h.x)?)?;
     dict.set_item("u", table(py, &h.u)?)?;
     dict.set_item("w", table(py, &h.w)?)?;
+    // A flown controller's signals, as history.npz holds them.
+    if let Some(layout) = &run.telemetry {
+        let rows = h.t.len();
+        for (key, signals, values) in Table::new(h, Some(layout)).arrays() {
+            if ["x", "u", "w"].contains(&key) {
+                continue;
+            }
+            let cols = signals.len();
+            let array = numpy::ndarray::Array2::from_shape_vec((rows, cols), values)
+                .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+            dict.set_item(key, array.into_pyarray(py))?;
+            let names: Vec<String> = signals.into_iter().map(|s| s.name).collect();
+            dict.set_item(format!("{key}_names"), names)?;
+        }
+    }
     let status = match &run.error {
         None => "complete".to_owned(),
         Some((_, why)) => format!("failed: {why}"),

@@ -273,3 +273,18 @@ def test_ctrl_c_stops_a_long_simulate():
     assert out.startswith("stopped: the run was interrupted after the step to t = "), out
     # The watcher asks every 50 ms; the step that is running then ends.
     assert time.monotonic() - sent < 10.0
+
+
+def test_a_flown_controller_s_signals_come_back():
+    text = (ROOT / "scenarios" / "taiji-closed-loop.toml").read_text()
+    run = dfacs.simulate(text.replace("span = 86400.0", "span = 20.0"))
+    rows = len(run["t"])
+    assert run["y"].shape == (rows, len(run["y_names"])) and "r_M1_1" in run["y_names"]
+    assert run["u_command"].shape[0] == rows and run["u_command_names"][0] == "F_T.1"
+    assert run["xc"].shape[0] == rows and run["saturated"].shape == run["u_command"].shape
+    # Saturated samples per 10 s interval: whole numbers, at most its 100
+    # samples (the first row closes no interval).
+    sat = run["saturated"]
+    assert np.array_equal(sat, np.round(sat)) and sat.min() >= 0 and sat.max() <= 100
+    assert not sat[0].any()
+    assert np.all(np.isfinite(run["xc"]))

@@ -328,10 +328,11 @@ pub fn path(p: &std::path::Path) -> &str {
     p.to_str().expect("UTF-8 path")
 }
 
-/// `cmd` with its child started at the default dispositions of SIGINT and
-/// SIGQUIT, whatever this test inherited: a script that starts CI with `&`
-/// ignores both, and `dfacs` rightly keeps a signal it inherits as ignored,
-/// so a test that sends one must not pass the ignoring on.
+/// `cmd` with its child started at the default dispositions of the signals
+/// the tests send (INT, QUIT, HUP, TERM), whatever this test inherited: a
+/// script that starts CI with `&` ignores INT and QUIT, `nohup` ignores
+/// HUP, and `dfacs` rightly keeps a signal it inherits as ignored, so a
+/// test that sends one must not pass the ignoring on.
 #[allow(unsafe_code, reason = "pre_exec runs in the forked child")]
 pub fn with_default_signals(cmd: &mut std::process::Command) -> &mut std::process::Command {
     use std::os::unix::process::CommandExt;
@@ -339,8 +340,9 @@ pub fn with_default_signals(cmd: &mut std::process::Command) -> &mut std::proces
     // only signal(2), which is async-signal-safe, and allocates nothing.
     unsafe {
         cmd.pre_exec(|| {
-            libc::signal(libc::SIGINT, libc::SIG_DFL);
-            libc::signal(libc::SIGQUIT, libc::SIG_DFL);
+            for signal in [libc::SIGINT, libc::SIGQUIT, libc::SIGHUP, libc::SIGTERM] {
+                libc::signal(signal, libc::SIG_DFL);
+            }
             Ok(())
         })
     }

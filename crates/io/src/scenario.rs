@@ -848,6 +848,19 @@ impl Scenario {
         for (axis, g) in crate::AXES.iter().zip(self.housing.gap) {
             positive(g).map_err(|m| bad(&format!("housing.gap.{axis}"), m))?;
         }
+        if !matches!(law, Law::Loop(_)) {
+            for (given, field) in [
+                (!self.sensors.is_empty(), "sensor"),
+                (self.design.is_some(), "design"),
+            ] {
+                if given {
+                    return Err(bad(
+                        field,
+                        "belongs to a [controller], which this scenario does not have".to_owned(),
+                    ));
+                }
+            }
+        }
         let requirement = match (&law, &self.requirement) {
             (Law::Loop(_), given) => Some(given.clone().unwrap_or_default()),
             (_, Some(_)) => {

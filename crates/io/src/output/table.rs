@@ -133,6 +133,25 @@ impl<'a> Table<'a> {
         groups
     }
 
+    /// Each group but `t` as `(key, signals, values)`, the values an
+    /// (N, k) row-major copy: what `.npz` holds, for callers that hand the
+    /// arrays on (the Python binding).
+    pub fn arrays(&self) -> Vec<(&'static str, Vec<Signal>, Vec<f64>)> {
+        let rows = self.rows();
+        self.groups()
+            .into_iter()
+            .map(|g| {
+                let values = match g.contiguous {
+                    Some(all) => all.to_vec(),
+                    None => (0..rows)
+                        .flat_map(|i| (g.values)(i).iter().copied())
+                        .collect(),
+                };
+                (g.key, g.signals, values)
+            })
+            .collect()
+    }
+
     /// The column headers: `t [s]` and each entry as `NAME [UNIT]`.
     pub fn columns(&self) -> Vec<String> {
         let mut out = vec!["t [s]".to_owned()];
