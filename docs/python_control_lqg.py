@@ -76,12 +76,15 @@ def main(folder):
     n = ad.shape[0]
 
     # Unit weight on the scaled inputs, w^4 on each measured coordinate of
-    # the plant's own states.
+    # the plant's own states, as dfacs's own design weighs them.
     r = np.eye(b.shape[1])
     q = np.zeros((n, n))
     w = np.array([BANDWIDTH[block_of(o)] for o in outputs])
     q_plant = c.T @ np.diag(w**4) @ c
-    q[:len(keep), :len(keep)] = q_plant
+    # A small weight on every plant state as well: Q on the measured
+    # coordinates alone leaves TM1's rate about ORF z at |z| = 1 - 7e-12 in
+    # scipy's Riccati solution (and at 1 with the layout reordered).
+    q[:len(keep), :len(keep)] = q_plant + 1e-6 * np.eye(len(keep))
     k, _, _ = control.dlqr(ad, bd, q, r)
     # Unit process noise on the scaled inputs, measurement noise placing
     # each estimator loop ESTIMATOR_RATIO times faster.
