@@ -187,12 +187,20 @@ w = {{ {w} }}
     recorded = record["scenario"]["params"]
     if recorded.get("q_1") != q:
         sys.exit(f"run.json does not record q_1 = {q}: {recorded}")
-    charge, force_run = ((runs[k] / "history.csv").read_bytes() for k in ("charge", "force"))
+    # t and the state, the columns before u's first (w differs by name:
+    # E_1 against F_DM1).
+    def trajectory(run):
+        lines = (run / "history.csv").read_text().splitlines()
+        end = next(i for i, h in enumerate(lines[0].split(",")) if h.startswith("F_T."))
+        return [",".join(line.split(",")[:end]) for line in lines]
+
+    charge, force_run = (trajectory(runs[k]) for k in ("charge", "force"))
     if charge != force_run:
-        sys.exit("the charge run's history differs from the equal-force run's")
-    rows = charge.count(b"\n") - 1
+        sys.exit("the charge run's trajectory differs from the equal-force run's")
+    rows = len(charge) - 1
     print(f"variant: dfacs rhs and a {rows}-row simulation take q_1 and E_1 by name; "
-          "the force acts as F_DM1 bit for bit; the reference and the arbiter refuse it")
+          "the force moves the state as F_DM1 does, bit for bit; the reference and the "
+          "arbiter refuse it")
 
 
 def nominal_state(tree, target):
