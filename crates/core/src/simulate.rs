@@ -46,6 +46,16 @@ pub enum ControlInput {
     Sampled(ZeroOrderHold<Box<dyn ControlLaw>>),
 }
 
+impl ControlInput {
+    /// A sampled law's telemetry after its latest sample; empty otherwise.
+    fn telemetry(&self) -> &[f64] {
+        match self {
+            ControlInput::Sampled(hold) => hold.law().telemetry(),
+            ControlInput::None | ControlInput::Continuous(_) => &[],
+        }
+    }
+}
+
 /// Random inputs drawn at each control sample and held until the next:
 /// actuator noise added to u, external noise added to w.
 pub trait SampledNoise {
@@ -116,9 +126,7 @@ impl History {
             let (u, w) = inputs.at(t, x);
             self.u.push(u);
             self.w.push(w);
-            if let ControlInput::Sampled(hold) = &inputs.control {
-                self.telemetry.extend_from_slice(hold.law().telemetry());
-            }
+            self.telemetry.extend_from_slice(inputs.control.telemetry());
         }
     }
 }
@@ -243,10 +251,7 @@ impl DriverInputs<'_> {
         }
         if let Some(log) = on_sample {
             let (u, w) = self.at(t, x);
-            let telemetry = match &self.control {
-                ControlInput::Sampled(hold) => hold.law().telemetry(),
-                _ => &[],
-            };
+            let telemetry = self.control.telemetry();
             log(&Sample {
                 t,
                 x,
@@ -311,9 +316,10 @@ pub fn simulate_until(
     let outputs = output_times(span, output_interval);
     // Every row is known before the run: the history never regrows.
     let inputs_rows = if record_inputs { outputs.len() } else { 0 };
-    let telemetry_width = match &control {
-        ControlInput::Sampled(hold) if record_inputs => hold.law().telemetry().len(),
-        _ => 0,
+    let telemetry_width = if record_inputs {
+        control.telemetry().len()
+    } else {
+        0
     };
     let mut history = History {
         t: Vec::with_capacity(outputs.len()),

@@ -22,12 +22,10 @@ use serde::{Deserialize, Serialize};
 use crate::controller_file;
 use crate::named::{InputBlocks, NamedBlocks};
 use crate::params::ParamsOverride;
+use crate::scenario::{FieldError, positive};
 
 /// Most `[[sensor]]` tables.
 pub const MAX_SENSORS: usize = 100;
-
-/// A field error before the origin is known: (field, message).
-type FieldError = (String, String);
 
 /// A sensor's white-noise ASD: one for every entry, or one per entry.
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
@@ -141,14 +139,6 @@ pub struct LoopSpec {
     /// The parameters the LQG is designed on.
     pub design_params: Params<f64>,
     pub period: f64,
-}
-
-fn positive(v: f64) -> Result<(), String> {
-    if v > 0.0 && v.is_finite() {
-        Ok(())
-    } else {
-        Err(format!("must be positive and finite, got {}", Num(v)))
-    }
 }
 
 /// `value` as a whole number of `period`s.

@@ -911,9 +911,9 @@ impl Scenario {
 }
 
 /// A field error before the origin is known: (field, message).
-type FieldError = (String, String);
+pub(crate) type FieldError = (String, String);
 
-fn positive(v: f64) -> Result<(), String> {
+pub(crate) fn positive(v: f64) -> Result<(), String> {
     if v > 0.0 && v.is_finite() {
         Ok(())
     } else {
