@@ -6,6 +6,7 @@
 //! many samples each command was saturated in the interval ending at the
 //! row (`saturated.*`). Each column is named with its unit (`r_M1.3 [m]`).
 
+use std::borrow::Cow;
 use std::io::{self, BufWriter};
 use std::path::Path;
 
@@ -24,6 +25,21 @@ struct Group<'a> {
     values: Box<dyn Fn(usize) -> &'a [f64] + 'a>,
     /// All rows as they lie in memory, where they do (no copy for `.npz`).
     contiguous: Option<&'a [f64]>,
+}
+
+impl<'a> Group<'a> {
+    /// All `rows` rows, row-major: borrowed where they lie in memory so,
+    /// gathered from the rows otherwise (the telemetry's groups).
+    fn all_rows(&self, rows: usize) -> Cow<'a, [f64]> {
+        match self.contiguous {
+            Some(all) => Cow::Borrowed(all),
+            None => Cow::Owned(
+                (0..rows)
+                    .flat_map(|i| (self.values)(i).iter().copied())
+                    .collect(),
+            ),
+        }
+    }
 }
 
 /// The history and what its telemetry holds.
@@ -141,12 +157,7 @@ impl<'a> Table<'a> {
         self.groups()
             .into_iter()
             .map(|g| {
-                let values = match g.contiguous {
-                    Some(all) => all.to_vec(),
-                    None => (0..rows)
-                        .flat_map(|i| (g.values)(i).iter().copied())
-                        .collect(),
-                };
+                let values = g.all_rows(rows).into_owned();
                 (g.key, g.signals, values)
             })
             .collect()
@@ -193,17 +204,7 @@ impl<'a> Table<'a> {
             .iter()
             .map(|g| [rows as u64, g.signals.len() as u64])
             .collect();
-        // The telemetry's groups are gathered from its rows; the others lie
-        // in memory as written.
-        let gathered: Vec<Vec<f64>> = groups
-            .iter()
-            .map(|g| match g.contiguous {
-                Some(_) => Vec::new(),
-                None => (0..rows)
-                    .flat_map(|i| (g.values)(i).iter().copied())
-                    .collect(),
-            })
-            .collect();
+        let gathered: Vec<Cow<'_, [f64]>> = groups.iter().map(|g| g.all_rows(rows)).collect();
         let t_shape = [rows as u64];
         let mut arrays = vec![npz::Array {
             name: "t",
@@ -214,7 +215,7 @@ impl<'a> Table<'a> {
             arrays.push(npz::Array {
                 name: g.key,
                 shape,
-                data: g.contiguous.unwrap_or(flat),
+                data: flat,
             });
         }
         let lists: Vec<(String, Vec<String>, [u64; 1])> = groups
