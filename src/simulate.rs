@@ -4,18 +4,20 @@
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-use dfacs_analysis::closed_loop::{analyse, excursions};
+use dfacs_analysis::closed_loop::{analyse, budget_report, excursions};
+use dfacs_analysis::control::noise_budget::NoiseLoop;
 use dfacs_core::Kind;
 use dfacs_core::residual::ResidualLog;
 use dfacs_core::simulate::{
     ControlInput, History, Outcome, Sample, SampledNoise, Simulation, simulate_until,
 };
-use dfacs_core::state::State;
+use dfacs_core::state::{NU, NW, State};
 use dfacs_io::AXES;
 use dfacs_io::closed_loop::{
     LoopRecord, write_compliance, write_controller, write_log, write_spectra,
 };
 use dfacs_io::controller_file;
+use dfacs_io::frequency_domain::{write_budget_json, write_budget_npz, write_loops};
 use dfacs_io::input;
 use dfacs_io::loop_spec::{Judged, RequirementSpec};
 use dfacs_io::output::{self, FileNote, RunFolder, RunRecord, Status, Table, Work, run_warnings};
@@ -257,13 +259,16 @@ pub fn run(args: &SimulateArgs) -> Result<(), Failure> {
 fn write_closed_loop(
     dir: &Path,
     flown: &FlownLoop,
-    log: &ResidualLog,
-    gap: &[f64; 3],
+    (log, saturated): (&ResidualLog, &[f64]),
+    resolved: &Resolved,
     requirement: (&RequirementSpec, &Judged),
 ) -> Result<(String, Option<bool>), Box<dyn std::error::Error>> {
     use std::fmt::Write as _;
     let record = LoopRecord::new(flown)?;
     write_controller(&dir.join("controller.json"), &record)?;
+    if let Some(figures) = &record.flown {
+        write_loops(&dir.join("loops.npz"), &figures.shapes)?;
+    }
     controller_file::write_npz(
         &dir.join("controller.npz"),
         &flown.controller,
@@ -293,7 +298,7 @@ fn write_closed_loop(
             )?;
         }
     }
-    for (tm, e) in excursions(log, gap).iter().enumerate() {
+    for (tm, e) in excursions(log, &resolved.housing.gap).iter().enumerate() {
         writeln!(
             summary,
             "  TM{} largest excursion: ({:.3e}, {:.3e}, {:.3e}) m; {:.2e} of the gap along {}",
@@ -337,7 +342,72 @@ fn write_closed_loop(
             None
         }
     };
+    summary.push_str(&write_budget(
+        dir,
+        flown,
+        (log, saturated),
+        resolved,
+        judged,
+    )?);
     Ok((summary, pass))
+}
+
+/// Writes the noise budget and the run against it (where the loop is
+/// time-invariant and the run long enough for a spectrum); returns the
+/// summary lines.
+fn write_budget(
+    dir: &Path,
+    flown: &FlownLoop,
+    (log, saturated): (&ResidualLog, &[f64]),
+    resolved: &Resolved,
+    judged: &Judged,
+) -> Result<String, Box<dyn std::error::Error>> {
+    let (asd_u, asd_w) = resolved
+        .noise
+        .as_ref()
+        .map_or(([0.0; NU], [0.0; NW]), |n| (n.u.flat(), n.w.flat()));
+    let noise_loop = match NoiseLoop::new(
+        &flown.plant,
+        &flown.controller,
+        &flown.spec.sensors,
+        &asd_u,
+        &asd_w,
+        &resolved.params,
+    ) {
+        Ok(l) => l,
+        Err(e) => return Ok(format!("  no noise budget: {e}\n")),
+    };
+    let rate = 1.0 / flown.controller.ts;
+    let commands = (flown.controller.outputs.as_slice(), saturated);
+    let report = match budget_report(&noise_loop, log, rate, judged.requirement.band, commands) {
+        Ok(r) => r,
+        Err(e) => return Ok(format!("  no noise budget: {e}\n")),
+    };
+    write_budget_npz(&dir.join("budget.npz"), &report)?;
+    write_budget_json(&dir.join("budget.json"), &report)?;
+    let agreeing = report.agreement.iter().filter(|a| a.agrees).count();
+    let mut lines = format!(
+        "  noise budget against the run: {agreeing} of {} residuals agree (budget.json)\n",
+        report.agreement.len()
+    );
+    for (a, saturated) in report.agreement.iter().zip(&report.saturated) {
+        let why = saturated
+            .iter()
+            .map(|(command, samples)| format!("{command} saturated in {samples} samples"))
+            .collect::<Vec<_>>();
+        lines.push_str(&format!(
+            "    {}: {} of {} bins inside{}\n",
+            a.output,
+            a.inside,
+            a.bins.len(),
+            if why.is_empty() {
+                String::new()
+            } else {
+                format!(" ({}: not the linear loop)", why.join(", "))
+            }
+        ));
+    }
+    Ok(lines)
 }
 
 /// The per-sample log's room: `samples` rows of t, x, u, w and `width`
@@ -418,13 +488,21 @@ impl Files<'_> {
         self.write_run(status.clone(), flown)?;
         // Only a complete run's log makes spectra that can be read as whole.
         match (status, flown, &self.resolved.requirement, judged) {
-            (Status::Complete, Some(flown), Some(spec), Some(judged)) => write_closed_loop(
-                self.folder.dir(),
-                flown,
-                residual,
-                &self.resolved.housing.gap,
-                (spec, judged),
-            ),
+            (Status::Complete, Some(flown), Some(spec), Some(judged)) => {
+                let history = &self.outcome.history;
+                let last_row = history
+                    .telemetry
+                    .chunks_exact(history.telemetry_width.max(1))
+                    .last()
+                    .unwrap_or(&[]);
+                write_closed_loop(
+                    self.folder.dir(),
+                    flown,
+                    (residual, flown.telemetry.saturated_totals(last_row)),
+                    self.resolved,
+                    (spec, judged),
+                )
+            }
             _ => Ok((String::new(), None)),
         }
     }

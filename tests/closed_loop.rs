@@ -1,19 +1,21 @@
 //! The closed-loop DFACS of `scenarios/taiji-closed-loop.toml`: the LQG
 //! design on the linear model (Riccati solutions against SciPy, closed-loop
-//! poles, margins), the nonlinear day it flies (inside the gaps, the
-//! acceleration-noise budget), and the linear and nonlinear closed loops'
+//! poles, margins, loop shapes), the nonlinear day it flies (inside the
+//! gaps, its residual accelerations against the linear noise budget), and the linear and nonlinear closed loops'
 //! responses to a small step.
 
 mod common;
 
 use common::default_atols;
 
-use dfacs_analysis::closed_loop::{BINS_PER_DECADE, analyse};
+use dfacs_analysis::closed_loop::{BINS_PER_DECADE, BudgetReport, analyse, budget_report};
 use dfacs_analysis::compliance::log_bin;
 use dfacs_analysis::control::design::Structure;
 use dfacs_analysis::control::design::{Design, LqgSpec, design};
 use dfacs_analysis::control::flight::Flight;
+use dfacs_analysis::control::loop_shapes::{frequencies, loop_shapes};
 use dfacs_analysis::control::margins::loop_margins;
+use dfacs_analysis::control::noise_budget::NoiseLoop;
 use dfacs_analysis::control::riccati::solve_dare;
 use dfacs_analysis::control::sensors::Sensors;
 use dfacs_analysis::linear::discrete::zoh;
@@ -25,7 +27,7 @@ use dfacs_core::params::Params;
 use dfacs_core::residual::ResidualLog;
 use dfacs_core::simulate::{ControlInput, Integrator, Sample, SampledNoise, Simulation, simulate};
 use dfacs_core::state::{Disturbance, NW, NX};
-use dfacs_io::scenario::Scenario;
+use dfacs_io::scenario::{FlownLoop, Resolved, Scenario};
 use nalgebra::{Complex, DMatrix, DVector};
 
 const SCENARIO: &str = include_str!("../scenarios/taiji-closed-loop.toml");
@@ -172,17 +174,16 @@ fn every_loop_has_margins_and_crosses_over_near_its_bandwidth() {
     }
 }
 
-/// The shipped day on the nonlinear model: bounded, inside the gaps, and
-/// what the loops add to TM_1's acceleration below the requirement.
-#[test]
-fn the_closed_loop_day_stays_in_the_gaps_and_within_the_noise_budget() {
-    let s = scenario();
+/// A closed-loop day of scenario `toml` on the nonlinear model: its
+/// resolved scenario, residual log, the loop flown, and the samples each
+/// command was saturated.
+fn fly_day(toml: &str) -> (Resolved, ResidualLog, FlownLoop, Vec<f64>) {
+    let s = Scenario::parse(toml, "taiji-closed-loop.toml").expect("parses");
     let (resolved, inputs) = s
         .resolve("taiji-closed-loop.toml", std::path::Path::new(""))
         .expect("resolves");
-    let judged = inputs.judged.clone().expect("a requirement");
     let (control, flown) = inputs.law.into_control(&resolved.params).expect("flies");
-    let period = flown.expect("a [controller]").controller.ts;
+    let flown = flown.expect("a [controller]");
     let mut noise = inputs.noise.expect("noise");
     let mut log = ResidualLog::default();
     let params = &resolved.params;
@@ -198,11 +199,75 @@ fn the_closed_loop_day_stays_in_the_gaps_and_within_the_noise_budget() {
             disturbances: &inputs.disturbances,
             noise: Some(&mut noise as &mut dyn SampledNoise),
             on_sample: Some(&mut record),
-            record_inputs: false,
+            record_inputs: true,
         },
         &mut |_| {},
     );
     assert!(outcome.error.is_none(), "{:?}", outcome.error);
+    let h = &outcome.history;
+    let last = h
+        .telemetry
+        .chunks_exact(h.telemetry_width)
+        .last()
+        .expect("rows");
+    let saturated = flown.telemetry.saturated_totals(last).to_vec();
+    (resolved, log, flown, saturated)
+}
+
+/// The linear noise budget of a flown day against its nonlinear
+/// residuals, on both test masses' three axes over the requirement's band.
+fn budget_of(
+    resolved: &Resolved,
+    log: &ResidualLog,
+    flown: &FlownLoop,
+    saturated: &[f64],
+) -> BudgetReport {
+    let noise = resolved.noise.as_ref().expect("noise");
+    let noise_loop = NoiseLoop::new(
+        &flown.plant,
+        &flown.controller,
+        &flown.spec.sensors,
+        &noise.u.flat(),
+        &noise.w.flat(),
+        &resolved.params,
+    )
+    .expect("a time-invariant loop");
+    let band = resolved.requirement.as_ref().expect("a requirement").band;
+    budget_report(
+        &noise_loop,
+        log,
+        1.0 / flown.controller.ts,
+        (band[0], band[1]),
+        (&flown.controller.outputs, saturated),
+    )
+    .expect("a day is long enough")
+}
+
+fn print_agreement(report: &BudgetReport) {
+    for (a, s) in report.agreement.iter().zip(&report.saturated) {
+        println!(
+            "{}: {} of {} bins inside; saturated {s:?}",
+            a.output,
+            a.inside,
+            a.bins.len()
+        );
+    }
+}
+
+/// The shipped day on the nonlinear model: bounded, inside the gaps, what
+/// the loops add to TM_1's acceleration below the requirement, and each
+/// residual as the linear noise budget predicts, unless a command acting
+/// on it saturated (the shipped suspension of TM_2 does, at 1 nN).
+#[test]
+fn the_closed_loop_day_stays_in_the_gaps_and_within_the_noise_budget() {
+    let (resolved, log, flown, saturated) = fly_day(SCENARIO);
+    let judged = scenario()
+        .resolve("taiji-closed-loop.toml", std::path::Path::new(""))
+        .expect("resolves")
+        .1
+        .judged
+        .expect("a requirement");
+    let period = flown.controller.ts;
     // Samples at k T for k = 0 .. 863999; the span's end starts no sample.
     assert_eq!(log.t.len(), 864_000);
     let gap = resolved.housing.gap;
@@ -248,6 +313,60 @@ fn the_closed_loop_day_stays_in_the_gaps_and_within_the_noise_budget() {
         );
     }
     println!("{:?}", tm1_x.verdict.worst_ratio);
+
+    let budget = budget_of(&resolved, &log, &flown, &saturated);
+    print_agreement(&budget);
+    assert_eq!(budget.agreement.len(), 6);
+    for (a, s) in budget.agreement.iter().zip(&budget.saturated) {
+        assert!(a.agrees || !s.is_empty(), "{a:?}");
+    }
+    // TM_1 flies free along x: its whole residual is the budget's.
+    assert!(budget.agreement.iter().take(3).all(|a| a.agrees));
+}
+
+/// The same day with actuators that never saturate: the nonlinear
+/// residuals of both test masses on every axis are the linear budget's.
+#[test]
+fn an_unsaturated_day_is_its_noise_budget() {
+    let unlimited = SCENARIO
+        .replace("electrostatic_force = 1e-9 ", "electrostatic_force = 1e-6 ")
+        .replace("thrust_force = 1e-4 ", "thrust_force = 1e-2 ");
+    assert_ne!(unlimited, SCENARIO);
+    let (resolved, log, flown, saturated) = fly_day(&unlimited);
+    assert!(saturated.iter().all(|&s| s == 0.0), "{saturated:?}");
+    let budget = budget_of(&resolved, &log, &flown, &saturated);
+    print_agreement(&budget);
+    assert_eq!(budget.agreement.len(), 6);
+    assert!(budget.agreement.iter().all(|a| a.agrees));
+}
+
+/// Each loop's shapes at the plant input, computed three ways, agree:
+/// `S + T = 1` and `S (1 + L) = 1` wherever they are finite.
+#[test]
+fn the_loop_shapes_are_one_loop() {
+    let d = shipped_design();
+    let shapes = loop_shapes(&d.model, &d.controller, &frequencies(d.model.ts)).expect("shapes");
+    let mut finite = 0;
+    for j in 0..shapes.inputs.len() {
+        for ((l, s), t) in shapes.l[j].iter().zip(&shapes.s[j]).zip(&shapes.t[j]) {
+            if l.re.is_nan() {
+                continue;
+            }
+            finite += 1;
+            let one = Complex::new(1.0, 0.0);
+            assert!(
+                (s + t - one).norm() < 1e-9,
+                "{}: S {s} T {t}",
+                shapes.inputs[j]
+            );
+            assert!(
+                (s * (one + l) - one).norm() < 1e-8,
+                "{}: S {s} L {l}",
+                shapes.inputs[j]
+            );
+        }
+    }
+    assert_eq!(finite, shapes.inputs.len() * shapes.omega.len());
 }
 
 /// One closed-loop run of `span` seconds from the nominal state with a

@@ -1,7 +1,9 @@
 //! What a closed-loop run and its design amount to, as numbers: the loop's
 //! poles and margins (flown, and on the design model), the test masses'
 //! residual-acceleration spectra against a requirement
-//! ([`crate::compliance`]), and how far each test mass strayed in its gap.
+//! ([`crate::compliance`]) and against the loop's noise budget
+//! ([`crate::control::noise_budget`]), and how far each test mass strayed
+//! in its gap.
 
 use dfacs_core::residual::ResidualLog;
 use nalgebra::{Complex, DMatrix};
@@ -9,7 +11,9 @@ use nalgebra::{Complex, DMatrix};
 use crate::compliance::{AxisVerdict, ComplianceError, LogSpectrum, Requirement, assess, log_bin};
 use crate::control::design::{Design, LqgSpec};
 use crate::control::loop_model::{LoopError, SampledPlant, closed_loop_poles};
-use crate::control::margins::{LoopMargins, loop_margins};
+use crate::control::loop_shapes::{LoopShapes, frequencies, loop_shapes};
+use crate::control::margins::{LoopMargins, margins};
+use crate::control::noise_budget::{Agreement, NoiseBudget, NoiseLoop, agreement, residual_names};
 use crate::control::state_space::StateSpace;
 use crate::spectrum::{Spectrum, SpectrumError, welch};
 
@@ -164,16 +168,21 @@ pub struct LoopFigures {
     pub largest_modulus: f64,
     /// Loop at a time, broken at each controller output.
     pub margins: Vec<LoopMargins>,
+    /// The curves the margins are read off.
+    #[cfg_attr(feature = "serde", serde(skip))]
+    pub shapes: LoopShapes,
 }
 
 impl LoopFigures {
     /// The figures of `controller` closing the loop on `plant`.
     pub fn of(plant: &SampledPlant, controller: &StateSpace) -> Result<Self, LoopError> {
         let poles = closed_loop_poles(plant, controller)?;
+        let shapes = loop_shapes(plant, controller, &frequencies(plant.ts))?;
         Ok(Self {
             largest_modulus: poles.last().map_or(0.0, |z| z.norm()),
             closed_loop_poles: poles.iter().map(|z| pole(*z, plant.ts)).collect(),
-            margins: loop_margins(plant, controller)?,
+            margins: margins(&shapes),
+            shapes,
         })
     }
 
@@ -262,4 +271,85 @@ pub fn excursions(log: &ResidualLog, gap: &[f64; 3]) -> Vec<Excursion> {
             }
         })
         .collect()
+}
+
+/// Frequencies per decade of the budget's curves.
+const BUDGET_PER_DECADE: usize = 50;
+
+/// A loop's noise budget, and a run's estimate against it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BudgetReport {
+    /// Each source's PSD on a log grid from the run's lowest Welch
+    /// frequency to its Nyquist frequency.
+    pub budget: NoiseBudget,
+    /// Per residual: the run's log-binned estimate of its total, and the
+    /// budget averaged into the same bins (PSD).
+    pub measured: Vec<LogSpectrum>,
+    pub predicted: Vec<Vec<f64>>,
+    /// Per residual, over `band`.
+    pub agreement: Vec<Agreement>,
+    /// Per residual, the commands acting on it directly that saturated in
+    /// the run, and in how many samples: a residual with any is outside
+    /// the linear loop the budget is of.
+    pub saturated: Vec<Vec<(String, f64)>>,
+    /// [Hz]
+    pub band: (f64, f64),
+}
+
+/// The budget of `noise_loop` and the residuals of `log` (sampled at
+/// `rate` [Hz]) against it over `band` [Hz]; `saturated` holds the samples
+/// each of `commands` (the controller's outputs) was saturated in the run.
+pub fn budget_report(
+    noise_loop: &NoiseLoop,
+    log: &ResidualLog,
+    rate: f64,
+    band: (f64, f64),
+    (commands, saturated): (&[String], &[f64]),
+) -> Result<BudgetReport, AnalysisError> {
+    let segment = segment_length(log.t.len());
+    let mut measured = Vec::with_capacity(log.total.len() * 3);
+    let mut welch_frequency = Vec::new();
+    for series in log.total.iter().flatten() {
+        let spectrum = welch(series, rate, segment).map_err(AnalysisError::Spectrum)?;
+        measured.push(log_bin(&spectrum, BINS_PER_DECADE).map_err(AnalysisError::Compliance)?);
+        welch_frequency = spectrum.frequency;
+    }
+    let first = measured.first().ok_or(AnalysisError::TestMass(1))?;
+    let predicted = noise_loop.binned_totals(first, &welch_frequency, BINS_PER_DECADE);
+    let names = residual_names();
+    let agreement = names
+        .iter()
+        .zip(&measured)
+        .zip(&predicted)
+        .filter_map(|((name, m), p)| agreement(name, m, p, band))
+        .collect();
+    #[allow(clippy::cast_precision_loss)]
+    let (lowest, nyquist) = (rate / segment as f64, rate / 2.0);
+    let decades = (nyquist / lowest).log10();
+    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+    let points = (decades * BUDGET_PER_DECADE as f64).ceil() as usize;
+    #[allow(clippy::cast_precision_loss)]
+    let grid: Vec<f64> = (0..points)
+        .map(|k| lowest * 10f64.powf(decades * k as f64 / points as f64))
+        .collect();
+    let saturated = (0..names.len())
+        .map(|r| {
+            noise_loop
+                .actuators(r)
+                .iter()
+                .filter_map(|&k| {
+                    let samples = saturated.get(k).copied().unwrap_or(0.0);
+                    (samples > 0.0).then(|| (commands.get(k).cloned().unwrap_or_default(), samples))
+                })
+                .collect()
+        })
+        .collect();
+    Ok(BudgetReport {
+        budget: noise_loop.budget(&grid),
+        measured,
+        predicted,
+        agreement,
+        saturated,
+        band,
+    })
 }

@@ -7,6 +7,7 @@
 
 pub mod closed_loop;
 pub mod controller_file;
+pub mod frequency_domain;
 pub mod input;
 pub mod linear;
 pub mod loop_spec;

@@ -1,13 +1,15 @@
 //! Exact Jacobians of the reference model by forward-mode dual numbers
 //! (num-dual): each column is the derivative carried by one seeded dual
-//! component.
+//! component; and those of the test masses' residual acceleration.
 
 use nalgebra::{SMatrix, SVector};
 use num_dual::{DualSVec64, jacobian};
 
+use crate::forces::loads;
 use crate::params::Params;
 use crate::reference::rhs;
-use crate::state::{NU, NW, NX};
+use crate::scalar::Real;
+use crate::state::{ASSEMBLIES, Control, Disturbance, NU, NW, NX, State};
 
 /// df/dx, df/du and df/dw as dense matrices.
 #[derive(Clone, Debug, PartialEq)]
@@ -96,5 +98,58 @@ pub fn reference_jacobians(
         x: dfdx(t, x, u, w, p),
         u: dfdu(t, x, u, w, p),
         w: dfdw(t, x, u, w, p),
+    }
+}
+
+/// Rows of the residual acceleration: each test mass's three ORF axes.
+pub const RESIDUALS: usize = 3 * ASSEMBLIES;
+
+/// The residual acceleration `F_M / m_M` of each test mass along its ORF
+/// axes (docs/model.md section 5), row `3 i + axis` for assembly i + 1:
+/// the quantity a drag-free requirement bounds.
+pub fn residual_acceleration<T: Real>(
+    x: &[T; NX],
+    u: &[T; NU],
+    w: &[T; NW],
+    p: &Params<f64>,
+) -> [T; RESIDUALS] {
+    let l = loads(
+        &State::from_flat(x),
+        &Control::from_flat(u),
+        &Disturbance::from_flat(w),
+        p,
+    );
+    let mass = T::from_f64(p.m_m);
+    core::array::from_fn(|r| l.assemblies[r / 3].f_m[r % 3] / mass)
+}
+
+/// d(residual)/dx, d/du and d/dw of [`residual_acceleration`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct ResidualJacobians {
+    pub x: SMatrix<f64, RESIDUALS, NX>,
+    pub u: SMatrix<f64, RESIDUALS, NU>,
+    pub w: SMatrix<f64, RESIDUALS, NW>,
+}
+
+/// The residual acceleration's exact Jacobians at (x, u, w).
+pub fn residual_jacobians(
+    x: &[f64; NX],
+    u: &[f64; NU],
+    w: &[f64; NW],
+    p: &Params<f64>,
+) -> ResidualJacobians {
+    let by_x = |xd: SVector<DualSVec64<NX>, NX>| {
+        SVector::from(residual_acceleration(&xd.into(), &lift(u), &lift(w), p))
+    };
+    let by_u = |ud: SVector<DualSVec64<NU>, NU>| {
+        SVector::from(residual_acceleration(&lift(x), &ud.into(), &lift(w), p))
+    };
+    let by_w = |wd: SVector<DualSVec64<NW>, NW>| {
+        SVector::from(residual_acceleration(&lift(x), &lift(u), &wd.into(), p))
+    };
+    ResidualJacobians {
+        x: jacobian(by_x, &SVector::from(*x)).1,
+        u: jacobian(by_u, &SVector::from(*u)).1,
+        w: jacobian(by_w, &SVector::from(*w)).1,
     }
 }

@@ -54,6 +54,13 @@ impl TelemetryLayout {
     pub fn width(&self) -> usize {
         self.measurements.len() + 2 * self.commands.len() + self.states
     }
+
+    /// The samples each command has been saturated since the start, the
+    /// end of a telemetry row.
+    pub fn saturated_totals<'a>(&self, row: &'a [f64]) -> &'a [f64] {
+        row.get(row.len().saturating_sub(self.commands.len())..)
+            .unwrap_or(&[])
+    }
 }
 
 /// A controller flying with its sensors.

@@ -15,6 +15,7 @@ use dfacs_core::blocks::signal_name;
 use dfacs_core::error::Echo;
 use dfacs_core::layout::names;
 use dfacs_core::params::Params;
+use dfacs_core::state::NU;
 use nalgebra::{Complex, DMatrix, DVector};
 
 use super::design::{DesignError, Structure};
@@ -35,8 +36,17 @@ pub struct SampledPlant {
     pub b: DMatrix<f64>,
     pub c: DVector<f64>,
     pub measure: DMatrix<f64>,
-    /// States of the plant itself (the design states), before the delays.
-    pub plant_states: usize,
+    /// Every entry of u (`NU` columns: noise added to u as applied) and of
+    /// w (`NW` columns) on the plant states, zero on the delays.
+    pub b_all: DMatrix<f64>,
+    pub e: DMatrix<f64>,
+    /// The commands applied now, rows of the state: the oldest of the
+    /// computation delay's chain; `None` without one (the command computed
+    /// at a sample is applied at it).
+    pub applied: Option<DMatrix<f64>>,
+    /// The reduced-state entries the first states are (the design
+    /// states), before the delays.
+    pub states: Vec<usize>,
     /// The entries of u the columns of `b` are.
     pub inputs: Vec<usize>,
     /// The measurements, rows of `measure`.
@@ -130,6 +140,16 @@ impl SampledPlant {
         let lin = linearize(params, &point).map_err(DesignError::Linearize)?;
         let continuous = design_states_model(&lin.reduced, structure, inputs);
         let discrete = zoh(&continuous, ts).map_err(DesignError::Discrete)?;
+        // The noise's inputs: every entry of u and w, held as the commands.
+        let every: Vec<usize> = (0..NU).collect();
+        let noisy = zoh(
+            &Affine {
+                e: lin.reduced.e.select_rows(&structure.states),
+                ..design_states_model(&lin.reduced, structure, &every)
+            },
+            ts,
+        )
+        .map_err(DesignError::Discrete)?;
         let [a, b, c, measure] = with_delays(
             &discrete.a,
             &discrete.b,
@@ -138,12 +158,30 @@ impl SampledPlant {
             &sensors.delays(),
             computation_delay,
         );
+        let (n, size, m) = (discrete.a.nrows(), a.nrows(), inputs.len());
+        let padded = |on_plant: &DMatrix<f64>| {
+            let mut full = DMatrix::zeros(size, on_plant.ncols());
+            full.view_mut((0, 0), (n, on_plant.ncols()))
+                .copy_from(on_plant);
+            full
+        };
+        let applied = (computation_delay > 0).then(|| {
+            let mut rows = DMatrix::zeros(m, size);
+            let oldest = size - m;
+            for k in 0..m {
+                rows[(k, oldest + k)] = 1.0;
+            }
+            rows
+        });
         Ok(Self {
             a,
             b,
             c: c.column(0).into_owned(),
             measure,
-            plant_states: structure.states.len(),
+            b_all: padded(&noisy.b),
+            e: padded(&noisy.e),
+            applied,
+            states: structure.states.clone(),
             inputs: inputs.to_vec(),
             outputs: sensors.outputs(),
             ts,

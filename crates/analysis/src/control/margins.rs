@@ -1,23 +1,17 @@
 //! Loop-at-a-time stability margins of the sampled closed loop, broken at
 //! the plant input: for loop j, the other 16 loops closed, the return ratio
-//! `l_j(z)` of input j around plant and controller (any [`StateSpace`]
-//! controller on the [`SampledPlant`] with its delays), on the unit circle
-//! `z = e^(i w Ts)` up to the Nyquist frequency. The phase margin is read
+//! `l_j(z)` of input j around plant and controller
+//! ([`super::loop_shapes`]), on the unit circle up to the Nyquist frequency. The phase margin is read
 //! where `|l_j| = 1`; the gain margins where `l_j` crosses the negative
 //! real axis: upward (how much more gain) where `|l_j| < 1` and downward
 //! (how much less) where `|l_j| > 1`, which open-loop unstable loops (the
 //! destabilising test-mass stiffness) have.
 
-use nalgebra::{Complex, DMatrix};
+use nalgebra::Complex;
 
-use super::loop_model::{LoopError, SampledPlant, read_by};
+use super::loop_model::{LoopError, SampledPlant};
+use super::loop_shapes::{LoopShapes, frequencies, loop_shapes};
 use super::state_space::StateSpace;
-
-/// Frequencies scanned per decade.
-const PER_DECADE: usize = 400;
-/// Lowest frequency scanned [rad/s]: below the slowest loop dynamics (the
-/// test-mass stiffness at 1.4e-3 rad/s) by two decades.
-const LOWEST: f64 = 1e-5;
 
 /// One loop's margins; `None` where the curve has no such crossing.
 #[derive(Clone, Debug, PartialEq)]
@@ -35,84 +29,36 @@ pub struct LoopMargins {
     pub gain_margin_down_db: Option<f64>,
 }
 
-type CMatrix = DMatrix<Complex<f64>>;
-
-fn complex(m: &DMatrix<f64>) -> CMatrix {
-    m.map(|v| Complex::new(v, 0.0))
-}
-
-/// `C (z I - A)^-1 B + D` at `z`; `None` if z is a pole.
-fn response(
-    a: &CMatrix,
-    b: &CMatrix,
-    c: &CMatrix,
-    d: &CMatrix,
-    z: Complex<f64>,
-) -> Option<CMatrix> {
-    let n = a.nrows();
-    let shifted = CMatrix::identity(n, n) * z - a;
-    Some(c * shifted.lu().solve(b)? + d)
-}
-
-/// Return ratio of loop j with the others closed, from `G = K(z) P(z)`
-/// (u = G u at the plant input): `-(G_jj + G_jr (I - G_rr)^-1 G_rj)`.
-fn return_ratio(g: &CMatrix, j: usize) -> Option<Complex<f64>> {
-    let n = g.nrows();
-    let rest: Vec<usize> = (0..n).filter(|&i| i != j).collect();
-    let g_rr = g.select_rows(&rest).select_columns(&rest);
-    let g_rj = g.select_rows(&rest).column(j).into_owned();
-    let g_jr = g.row(j).select_columns(&rest);
-    let closed = (CMatrix::identity(n - 1, n - 1) - g_rr).lu().solve(&g_rj)?;
-    Some(-(g[(j, j)] + (g_jr * closed)[(0, 0)]))
-}
-
-fn frequencies(ts: f64) -> Vec<f64> {
-    let nyquist = std::f64::consts::PI / ts;
-    let decades = (nyquist / LOWEST).log10();
-    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
-    let n = (decades * PER_DECADE as f64).ceil() as usize;
-    #[allow(clippy::cast_precision_loss)]
-    (0..n)
-        .map(|k| LOWEST * 10f64.powf(decades * k as f64 / n as f64))
-        .collect()
-}
-
 /// Each loop's margins, in the order of the controller's outputs, for
 /// `controller` closing the loop on `plant` (whose inputs are its outputs).
 pub fn loop_margins(
     plant: &SampledPlant,
     controller: &StateSpace,
 ) -> Result<Vec<LoopMargins>, LoopError> {
-    let ts = plant.ts;
-    let cy = read_by(plant, controller)?;
-    let (a, b, c) = (complex(&plant.a), complex(&plant.b), complex(&cy));
-    let loops = controller.outputs.len();
-    let zero = CMatrix::zeros(cy.nrows(), loops);
-    let [ac, bc, cc, dc] =
-        [&controller.a, &controller.b, &controller.c, &controller.d].map(complex);
-    let omegas = frequencies(ts);
-    // l_j(w) for every loop, one row per frequency; None at a pole.
-    let curves: Vec<Option<Vec<Complex<f64>>>> = omegas
+    Ok(margins(&loop_shapes(
+        plant,
+        controller,
+        &frequencies(plant.ts),
+    )?))
+}
+
+/// Each loop's margins read off its return ratio.
+pub fn margins(shapes: &LoopShapes) -> Vec<LoopMargins> {
+    shapes
+        .inputs
         .iter()
-        .map(|w| {
-            let z = Complex::from_polar(1.0, w * ts);
-            let g = response(&ac, &bc, &cc, &dc, z)? * response(&a, &b, &c, &zero, z)?;
-            (0..loops).map(|j| return_ratio(&g, j)).collect()
-        })
-        .collect();
-    Ok(controller
-        .outputs
-        .iter()
-        .enumerate()
-        .map(|(j, input)| {
-            let points: Vec<(f64, Complex<f64>)> = omegas
+        .zip(&shapes.l)
+        .map(|(input, l)| {
+            let points: Vec<(f64, Complex<f64>)> = shapes
+                .omega
                 .iter()
-                .zip(&curves)
-                .filter_map(|(w, row)| row.as_ref().map(|r| (*w, r[j])))
+                .zip(l)
+                .filter(|(_, l)| !l.re.is_nan())
+                .map(|(w, l)| (*w, *l))
                 .collect();
             margins_of(input, &points)
         })
-        .collect())
+        .collect()
 }
 
 /// Margins from a sampled curve `(w, l(w))`, crossings by linear

@@ -54,11 +54,9 @@ impl<'a> Table<'a> {
     pub fn new(history: &'a History, telemetry: Option<&'a TelemetryLayout>) -> Self {
         let mut saturated = Vec::new();
         if let Some(layout) = telemetry.filter(|_| history.telemetry_width > 0) {
-            let p = layout.commands.len();
-            let start = history.telemetry_width - p;
-            let mut previous = vec![0.0; p];
+            let mut previous = vec![0.0; layout.commands.len()];
             for row in history.telemetry.chunks_exact(history.telemetry_width) {
-                for (k, total) in row[start..].iter().enumerate() {
+                for (k, total) in layout.saturated_totals(row).iter().enumerate() {
                     saturated.push(total - previous[k]);
                     previous[k] = *total;
                 }
