@@ -13,7 +13,7 @@ use dfacs_analysis::compliance::log_bin;
 use dfacs_analysis::control::design::Structure;
 use dfacs_analysis::control::design::{Design, LqgSpec, design};
 use dfacs_analysis::control::flight::Flight;
-use dfacs_analysis::control::loop_shapes::{frequencies, loop_shapes};
+use dfacs_analysis::control::loop_shapes::{OpenLoop, frequencies, loop_shapes};
 use dfacs_analysis::control::margins::loop_margins;
 use dfacs_analysis::control::noise_budget::NoiseLoop;
 use dfacs_analysis::control::riccati::solve_dare;
@@ -345,7 +345,9 @@ fn an_unsaturated_day_is_its_noise_budget() {
 #[test]
 fn the_loop_shapes_are_one_loop() {
     let d = shipped_design();
-    let shapes = loop_shapes(&d.model, &d.controller, &frequencies(d.model.ts)).expect("shapes");
+    let open_loop = OpenLoop::new(&d.model, &d.controller).expect("a loop");
+    let omega = frequencies(&d.model, &d.controller).expect("frequencies");
+    let shapes = loop_shapes(&open_loop, &d.controller.outputs, &omega);
     let mut finite = 0;
     for j in 0..shapes.inputs.len() {
         for ((l, s), t) in shapes.l[j].iter().zip(&shapes.s[j]).zip(&shapes.t[j]) {

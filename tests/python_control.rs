@@ -2,7 +2,8 @@
 //! from `dfacs linearize`'s model with the scenario's sensors and delays)
 //! is flown by `dfacs simulate` as `type = "state-space"`, and the
 //! closed-loop poles of the run's linearisation (`controller.json`,
-//! `flown`) are python-control's own.
+//! `flown`) are python-control's own, as are its loop shapes and margins
+//! (`loops.npz`, `docs/python_control_loops.py`).
 //!
 //! Compared to 1e-8 of the largest modulus: every simple pole, and the mean
 //! of each near-multiple pole (see the test).
@@ -71,6 +72,7 @@ fn a_python_control_design_flies_with_its_own_poles() {
     std::fs::write(out.join("fly.toml"), flown).expect("writes");
     simulate_into(&out.join("fly.toml"), &out.join("run"));
     fly_the_same_from_a_mat_file(out);
+    the_loop_shapes_are_python_controls(root, out);
     let record: serde_json::Value = serde_json::from_str(
         &std::fs::read_to_string(out.join("run/controller.json")).expect("controller.json"),
     )
@@ -119,6 +121,24 @@ fn a_python_control_design_flies_with_its_own_poles() {
         worst / largest
     );
     assert!(largest < 1.0, "python-control's loop is stable");
+}
+
+/// The run's `loops.npz` (L, S, T per loop) and margins against
+/// python-control's frequency responses of the same loop, rebuilt from
+/// `linear.npz` and `controller.npz` (`docs/python_control_loops.py`).
+fn the_loop_shapes_are_python_controls(root: &Path, out: &Path) {
+    let check = Command::new("python3")
+        .arg(root.join("docs/python_control_loops.py"))
+        .arg(out)
+        .arg(out.join("run"))
+        .output()
+        .expect("runs");
+    println!("{}", String::from_utf8_lossy(&check.stdout));
+    assert!(
+        check.status.success(),
+        "{}",
+        String::from_utf8_lossy(&check.stderr)
+    );
 }
 
 /// Poles grouped into clusters: a pole within `radius` of a member joins it.

@@ -11,7 +11,7 @@ use nalgebra::{Complex, DMatrix};
 use crate::compliance::{AxisVerdict, ComplianceError, LogSpectrum, Requirement, assess, log_bin};
 use crate::control::design::{Design, LqgSpec};
 use crate::control::loop_model::{LoopError, SampledPlant, closed_loop_poles};
-use crate::control::loop_shapes::{LoopShapes, frequencies, loop_shapes};
+use crate::control::loop_shapes::{LoopShapes, OpenLoop, frequencies, loop_shapes};
 use crate::control::margins::{LoopMargins, margins};
 use crate::control::noise_budget::{Agreement, NoiseBudget, NoiseLoop, agreement, residual_names};
 use crate::control::state_space::StateSpace;
@@ -177,11 +177,16 @@ impl LoopFigures {
     /// The figures of `controller` closing the loop on `plant`.
     pub fn of(plant: &SampledPlant, controller: &StateSpace) -> Result<Self, LoopError> {
         let poles = closed_loop_poles(plant, controller)?;
-        let shapes = loop_shapes(plant, controller, &frequencies(plant.ts))?;
+        let open_loop = OpenLoop::new(plant, controller)?;
+        let shapes = loop_shapes(
+            &open_loop,
+            &controller.outputs,
+            &frequencies(plant, controller)?,
+        );
         Ok(Self {
             largest_modulus: poles.last().map_or(0.0, |z| z.norm()),
             closed_loop_poles: poles.iter().map(|z| pole(*z, plant.ts)).collect(),
-            margins: margins(&shapes),
+            margins: margins(&shapes, &open_loop),
             shapes,
         })
     }

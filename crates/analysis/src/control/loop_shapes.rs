@@ -15,6 +15,7 @@
 
 use nalgebra::{Complex, DMatrix};
 
+use super::eigenvalues;
 use super::loop_model::{LoopError, SampledPlant, read_by};
 use super::state_space::StateSpace;
 
@@ -45,7 +46,7 @@ pub(crate) fn response(
 
 /// `PER_DECADE` log-spaced frequencies from `LOWEST` to below the Nyquist
 /// frequency of period `ts` [rad/s].
-pub fn frequencies(ts: f64) -> Vec<f64> {
+fn base_frequencies(ts: f64) -> Vec<f64> {
     let nyquist = std::f64::consts::PI / ts;
     let decades = (nyquist / LOWEST).log10();
     #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
@@ -54,6 +55,42 @@ pub fn frequencies(ts: f64) -> Vec<f64> {
     (0..n)
         .map(|k| LOWEST * 10f64.powf(decades * k as f64 / n as f64))
         .collect()
+}
+
+/// A pole whose resonance is narrower than this share of its frequency is
+/// resolved by points of its own (the grid's step is 0.6%).
+const NARROW: f64 = 1e-2;
+/// Relative offsets from a narrow pole's frequency, per decade, over
+/// `NEAR_POLE_DECADES` decades down from `NARROW` (to 1e-7) on each side.
+const NEAR_POLE_PER_DECADE: i32 = 8;
+const NEAR_POLE_DECADES: i32 = 5;
+
+/// The frequencies of the loop shapes and margins [rad/s]: the log grid,
+/// and around each lightly damped pole of the plant or the controller
+/// (undamped optical-assembly modes: `|l|` is infinite there, with a
+/// crossing each side, closer than the grid's step) points geometrically
+/// closer to it.
+pub fn frequencies(plant: &SampledPlant, controller: &StateSpace) -> Result<Vec<f64>, LoopError> {
+    let ts = plant.ts;
+    let mut omega = base_frequencies(ts);
+    let nyquist = std::f64::consts::PI / ts;
+    for a in [&plant.a, &controller.a] {
+        for z in eigenvalues(a).ok_or(LoopError::Eigen)? {
+            let w = z.arg().abs() / ts;
+            let width = (1.0 - z.norm()).abs() / ts;
+            if z.im > 0.0 && w > LOWEST && w < nyquist && width < NARROW * w {
+                for k in 0..=NEAR_POLE_DECADES * NEAR_POLE_PER_DECADE {
+                    let decades = f64::from(k) / f64::from(NEAR_POLE_PER_DECADE);
+                    let offset = NARROW * 10f64.powf(-decades);
+                    omega.extend([w * (1.0 - offset), w * (1.0 + offset)]);
+                }
+            }
+        }
+    }
+    omega.retain(|w| *w < nyquist);
+    omega.sort_by(f64::total_cmp);
+    omega.dedup();
+    Ok(omega)
 }
 
 /// Return ratio of loop j with the others closed, from `G`.
@@ -65,6 +102,38 @@ fn return_ratio(g: &CMatrix, j: usize) -> Option<Complex<f64>> {
     let g_jr = g.row(j).select_columns(&rest);
     let closed = (CMatrix::identity(n - 1, n - 1) - g_rr).lu().solve(&g_rj)?;
     Some(-(g[(j, j)] + (g_jr * closed)[(0, 0)]))
+}
+
+/// `G(e^(i w Ts)) = K P` of a controller on a plant, at any frequency.
+pub struct OpenLoop {
+    plant: [CMatrix; 4],
+    controller: [CMatrix; 4],
+    ts: f64,
+}
+
+impl OpenLoop {
+    pub fn new(plant: &SampledPlant, controller: &StateSpace) -> Result<Self, LoopError> {
+        let cy = read_by(plant, controller)?;
+        let zero = DMatrix::zeros(cy.nrows(), controller.outputs.len());
+        Ok(Self {
+            plant: [&plant.a, &plant.b, &cy, &zero].map(complex),
+            controller: [&controller.a, &controller.b, &controller.c, &controller.d].map(complex),
+            ts: plant.ts,
+        })
+    }
+
+    /// `G` at `w` [rad/s]; `None` at a pole.
+    pub fn at(&self, w: f64) -> Option<CMatrix> {
+        let z = Complex::from_polar(1.0, w * self.ts);
+        let [a, b, c, d] = &self.plant;
+        let [ac, bc, cc, dc] = &self.controller;
+        Some(response(ac, bc, cc, dc, z)? * response(a, b, c, d, z)?)
+    }
+
+    /// Loop j's return ratio at `w` [rad/s].
+    pub fn return_ratio(&self, j: usize, w: f64) -> Option<Complex<f64>> {
+        return_ratio(&self.at(w)?, j)
+    }
 }
 
 /// Each loop's `L`, `S` and `T` at each frequency; NaN where the frequency
@@ -83,41 +152,26 @@ pub struct LoopShapes {
     pub t: Vec<Vec<Complex<f64>>>,
 }
 
-/// The loop shapes of `controller` closing the loop on `plant` (whose
-/// inputs are its outputs) at `omega` [rad/s].
-pub fn loop_shapes(
-    plant: &SampledPlant,
-    controller: &StateSpace,
-    omega: &[f64],
-) -> Result<LoopShapes, LoopError> {
-    let ts = plant.ts;
-    let cy = read_by(plant, controller)?;
-    let (a, b, c) = (complex(&plant.a), complex(&plant.b), complex(&cy));
-    let loops = controller.outputs.len();
-    let zero = CMatrix::zeros(cy.nrows(), loops);
-    let [ac, bc, cc, dc] =
-        [&controller.a, &controller.b, &controller.c, &controller.d].map(complex);
+/// The loop shapes of `open_loop` (the loops `inputs`) at `omega` [rad/s].
+pub fn loop_shapes(open_loop: &OpenLoop, inputs: &[String], omega: &[f64]) -> LoopShapes {
+    let loops = inputs.len();
     let nan = Complex::new(f64::NAN, f64::NAN);
+    let curves = || -> Vec<Vec<Complex<f64>>> {
+        (0..loops)
+            .map(|_| Vec::with_capacity(omega.len()))
+            .collect()
+    };
     let mut shapes = LoopShapes {
-        ts,
+        ts: open_loop.ts,
         omega: omega.to_vec(),
-        inputs: controller.outputs.clone(),
-        l: (0..loops)
-            .map(|_| Vec::with_capacity(omega.len()))
-            .collect(),
-        s: (0..loops)
-            .map(|_| Vec::with_capacity(omega.len()))
-            .collect(),
-        t: (0..loops)
-            .map(|_| Vec::with_capacity(omega.len()))
-            .collect(),
+        inputs: inputs.to_vec(),
+        l: curves(),
+        s: curves(),
+        t: curves(),
     };
     let identity = CMatrix::identity(loops, loops);
-    for w in omega {
-        let z = Complex::from_polar(1.0, w * ts);
-        let g = response(&ac, &bc, &cc, &dc, z)
-            .zip(response(&a, &b, &c, &zero, z))
-            .map(|(k, p)| k * p);
+    for &w in omega {
+        let g = open_loop.at(w);
         let sensitivity = g.as_ref().and_then(|g| (&identity - g).lu().try_inverse());
         for j in 0..loops {
             let l = g.as_ref().and_then(|g| return_ratio(g, j));
@@ -130,5 +184,5 @@ pub fn loop_shapes(
             shapes.t[j].push(t);
         }
     }
-    Ok(shapes)
+    shapes
 }
