@@ -385,6 +385,12 @@ fn write_budget(
     };
     write_budget_npz(&dir.join("budget.npz"), &report)?;
     write_budget_json(&dir.join("budget.json"), &report)?;
+    let judged_rows: Vec<usize> = judged
+        .axes
+        .iter()
+        .map(|&(test_mass, axis)| 3 * test_mass.saturating_sub(1) + axis)
+        .collect();
+    plots::budget::write_plot(dir, &report, &judged.requirement, &judged_rows)?;
     let agreeing = report.agreement.iter().filter(|a| a.agrees).count();
     let mut lines = format!(
         "  noise budget against the run: {agreeing} of {} residuals agree (budget.json)\n",

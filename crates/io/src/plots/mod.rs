@@ -25,6 +25,8 @@ use plotters::prelude::*;
 use crate::output::write_atomic;
 
 pub mod asd;
+pub mod budget;
+mod legend;
 pub mod validation;
 
 /// The font every label uses, shipped with the program (the bitmap
