@@ -21,7 +21,8 @@ use dfacs_io::loop_spec::{Judged, RequirementSpec};
 use dfacs_io::output::{self, FileNote, RunFolder, RunRecord, Status, Table, Work, run_warnings};
 use dfacs_io::plots;
 use dfacs_io::scenario::{
-    DisturbanceSpec, FlownLoop, Law, MAX_SCENARIO_BYTES, Resolved, Scenario, TAIJI_DEFAULT_TOML,
+    DisturbanceSpec, FlownLoop, Law, MAX_SCENARIO_BYTES, PlotSpec, Resolved, Scenario,
+    TAIJI_DEFAULT_TOML,
 };
 
 use crate::failure::Failure;
@@ -260,6 +261,7 @@ fn write_closed_loop(
     log: &ResidualLog,
     gap: &[f64; 3],
     requirement: (&RequirementSpec, &Judged),
+    plot: &PlotSpec,
 ) -> Result<(String, Option<bool>), Box<dyn std::error::Error>> {
     use std::fmt::Write as _;
     let record = LoopRecord::new(flown)?;
@@ -311,7 +313,9 @@ fn write_closed_loop(
         Ok(report) => {
             write_compliance(&dir.join("compliance.json"), &report, spec, rate)?;
             write_spectra(&dir.join("asd.csv"), &report, &judged.requirement)?;
-            plots::asd::write_plot(dir, &report, &judged.requirement)?;
+            if plots::wanted(plot, "asd") {
+                plots::asd::write_plot(dir, &report, &judged.requirement, plot)?;
+            }
             for a in &report.axes {
                 let v = &a.verdict;
                 writeln!(
@@ -424,6 +428,7 @@ impl Files<'_> {
                 residual,
                 &self.resolved.housing.gap,
                 (spec, judged),
+                &self.resolved.plots,
             ),
             _ => Ok((String::new(), None)),
         }
@@ -476,12 +481,21 @@ impl Files<'_> {
                          `u_command`, `xc`, `saturated`, each with `NAME_names` and `NAME_units`"
                     ),
                 ),
-                note("*.png, *.svg", &plots::figure_stems().join(", ")),
+                note(
+                    "*.png, *.svg",
+                    &plots::figure_stems(&resolved.plots, flown.is_some()).join(", "),
+                ),
             ],
             columns: table.columns(),
         };
         record.write(&folder.path("run.json"))?;
-        plots::render(folder.dir(), history, &resolved.params)?;
+        plots::render(
+            folder.dir(),
+            history,
+            &resolved.params,
+            flown.map(|f| &f.telemetry),
+            &resolved.plots,
+        )?;
         Ok(())
     }
 }
@@ -561,7 +575,7 @@ fn summary(
     out += &format!(
         "  wrote {}: history.csv, history.npz, run.json, {} (.png, .svg)\n",
         dir.display(),
-        plots::figure_stems().join(", ")
+        plots::figure_stems(&r.plots, r.controller.is_some()).join(", ")
     );
     out
 }

@@ -349,3 +349,41 @@ fn feedback_measures_from_the_nominal_state() {
     let u = Control::from_flat(&law.control(0.0, &inputs.x0));
     assert_eq!(u.tm[0].f_e, [-2e-6, 0.0, 0.0]);
 }
+
+/// `[plots]`: known figures only, a window within the span, a size in
+/// bounds and a settling time within the span; unknown keys refused.
+#[test]
+fn plot_settings_are_checked() {
+    refused(
+        &format!("{BASE}[plots]\nfigures = [\"tm1\", \"inertial\"]\n"),
+        &[
+            "plots.figures[1]",
+            "unknown figure \"inertial\"",
+            "orbit, spacecraft, tm1",
+        ],
+    );
+    refused(
+        &format!("{BASE}[plots]\nwindow = [5.0, 20.0]\n"),
+        &["plots.window", "t1 <= the span (10 s)"],
+    );
+    refused(
+        &format!("{BASE}[plots]\nwindow = [5.0, 5.0]\n"),
+        &["plots.window", "t0 < t1"],
+    );
+    refused(
+        &format!("{BASE}[plots]\nwidth = 100\n"),
+        &["plots.width", "320 to 8000 pixels, got 100"],
+    );
+    refused(
+        &format!("{BASE}[plots]\nheight = -3\n"),
+        &["bad.toml:5:", "plots.height"],
+    );
+    refused(
+        &format!("{BASE}[plots]\nsettle = 10.0\n"),
+        &["plots.settle", "below the span"],
+    );
+    refused(
+        &format!("{BASE}[plots]\nsize = 3\n"),
+        &["bad.toml:5:1:", "unknown field `size`", "figures"],
+    );
+}

@@ -132,7 +132,7 @@ fn the_default_runs_end_to_end_into_a_run_folder() {
     );
 
     // The figures, and nothing partial or incomplete left behind.
-    for stem in ["inertial", "spacecraft", "tm1", "tm2", "oa", "inputs"] {
+    for stem in ["orbit", "spacecraft", "tm1", "tm2", "oa", "inputs"] {
         let png = fs::read(run.join(format!("{stem}.png"))).expect("PNG written");
         assert_eq!(png[..8], *b"\x89PNG\r\n\x1a\n", "{stem}.png");
         let svg = fs::read_to_string(run.join(format!("{stem}.svg"))).expect("SVG written");
@@ -473,6 +473,46 @@ fn a_test_mass_leaving_its_gap_is_reported_with_its_time() {
         serde_json::from_str(&fs::read_to_string(run.join("run.json")).expect("run.json"))
             .expect("JSON");
     assert_eq!(record["warnings"].as_array().map(Vec::len), Some(2));
+}
+
+/// `[plots]` picks the figures and their size, and the note in `run.json`
+/// names what was drawn.
+#[test]
+fn plots_draws_the_figures_asked_for_at_their_size() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let file = dir.path().join("plots.toml");
+    let scenario = format!(
+        "{UNCONTROLLED}\n[plots]\nfigures = [\"orbit\", \"tm1\"]\nwindow = [10.0, 60.0]\n\
+         width = 800\nheight = 600\nsettle = 20.0\n"
+    );
+    fs::write(&file, scenario).expect("written");
+    let run = dir.path().join("run");
+    let out = dfacs(&["simulate", path(&file), "--output", path(&run), "--quiet"]);
+    assert_eq!(out.status.code(), Some(0));
+    let mut figures: Vec<String> = fs::read_dir(&run)
+        .expect("folder")
+        .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".png") || n.ends_with(".svg"))
+        .collect();
+    figures.sort();
+    assert_eq!(figures, ["orbit.png", "orbit.svg", "tm1.png", "tm1.svg"]);
+    // The PNG's IHDR: width and height, big-endian, at bytes 16 and 20.
+    let png = fs::read(run.join("tm1.png")).expect("PNG");
+    let word = |at: usize| u32::from_be_bytes([png[at], png[at + 1], png[at + 2], png[at + 3]]);
+    assert_eq!((word(16), word(20)), (800, 600));
+    let svg = fs::read_to_string(run.join("orbit.svg")).expect("SVG");
+    assert!(svg.contains("t [s]") && svg.contains("does not control the orbit"));
+    let record: Value =
+        serde_json::from_str(&fs::read_to_string(run.join("run.json")).expect("run.json"))
+            .expect("JSON");
+    let notes = record["files"].as_array().expect("files");
+    assert!(
+        notes
+            .iter()
+            .any(|n| n["file"] == "*.png, *.svg" && n["holds"] == "orbit, tm1"),
+        "{notes:?}"
+    );
+    assert_eq!(record["scenario"]["plots"]["window"][1], 60.0);
 }
 
 #[test]

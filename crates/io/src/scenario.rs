@@ -120,6 +120,8 @@ pub struct Scenario {
     pub housing: Housing,
     #[serde(default)]
     pub limits: Limits,
+    #[serde(default)]
+    pub plots: PlotSpec,
 }
 
 /// `[limits]`: bounds on a run's memory and work, checked before it
@@ -444,6 +446,83 @@ impl Default for Housing {
     }
 }
 
+/// Narrowest and widest figure [px].
+pub const FIGURE_PIXELS: core::ops::RangeInclusive<u32> = 320..=8000;
+
+/// `[plots]`: which figures a run draws, over which time window, at what
+/// size, and how much of the start the y autoscale leaves out.
+#[derive(Clone, Debug, Default, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlotSpec {
+    /// The figures' stems (`crate::plots::figure_names`); all when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub figures: Option<Vec<String>>,
+    /// `[t0, t1]` [s] drawn, within the span; the whole span when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub window: Option<[f64; 2]>,
+    /// Every figure's size [px]; each figure's own when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub width: Option<u32>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub height: Option<u32>,
+    /// Time [s] before which samples are left out of the y autoscale;
+    /// found from each panel's data when absent (`crate::plots`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub settle: Option<f64>,
+}
+
+impl PlotSpec {
+    fn check(&self, span: f64) -> Result<(), FieldError> {
+        let bad = |field: &str, message: String| Err((format!("plots.{field}"), message));
+        let known = crate::plots::figure_names();
+        for (i, name) in self.figures.iter().flatten().enumerate() {
+            if !known.contains(name) {
+                return bad(
+                    &format!("figures[{i}]"),
+                    format!("unknown figure {name:?}; known: {}", known.join(", ")),
+                );
+            }
+        }
+        if let Some([t0, t1]) = self.window {
+            finite("plots.window", &[t0, t1])?;
+            if !(0.0 <= t0 && t0 < t1 && t1 <= span) {
+                return bad(
+                    "window",
+                    format!(
+                        "must be [t0, t1] with 0 <= t0 < t1 <= the span ({} s), got [{}, {}]",
+                        Num(span),
+                        Num(t0),
+                        Num(t1)
+                    ),
+                );
+            }
+        }
+        for (field, pixels) in [("width", self.width), ("height", self.height)] {
+            if let Some(p) = pixels.filter(|p| !FIGURE_PIXELS.contains(p)) {
+                return bad(
+                    field,
+                    format!(
+                        "must be {} to {} pixels, got {p}",
+                        FIGURE_PIXELS.start(),
+                        FIGURE_PIXELS.end()
+                    ),
+                );
+            }
+        }
+        if let Some(s) = self.settle.filter(|s| !(*s >= 0.0 && *s < span)) {
+            return bad(
+                "settle",
+                format!(
+                    "must be at least 0 and below the span ({} s), got {}",
+                    Num(span),
+                    Num(s)
+                ),
+            );
+        }
+        Ok(())
+    }
+}
+
 /// Why a scenario is refused. `Display` gives `ORIGIN[:LINE:COL]: FIELD: RULE`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ScenarioError {
@@ -517,6 +596,7 @@ pub struct Resolved {
     pub disturbances: Vec<DisturbanceSpec>,
     pub housing: Housing,
     pub limits: Limits,
+    pub plots: PlotSpec,
     /// Settings given but not used, and similar notes for the user.
     pub notes: Vec<String>,
 }
@@ -738,6 +818,7 @@ impl Scenario {
         positive(self.span).map_err(|m| bad("span", m))?;
         positive(self.output_interval).map_err(|m| bad("output_interval", m))?;
         self.limits.check().map_err(|(f, m)| bad(&f, m))?;
+        self.plots.check(self.span).map_err(|(f, m)| bad(&f, m))?;
         if self.output_interval > self.span {
             return Err(bad(
                 "output_interval",
@@ -896,6 +977,7 @@ impl Scenario {
             disturbances: self.disturbances.clone(),
             housing: self.housing.clone(),
             limits: self.limits.clone(),
+            plots: self.plots.clone(),
             notes,
         };
         let run = RunInputs {

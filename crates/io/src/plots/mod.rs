@@ -1,18 +1,22 @@
 //! The system-state curves of a run (the paper's section 4.1, item 7), as
-//! PNG and SVG: inertial states of the virtual centre and the spacecraft,
-//! the spacecraft relative to the formation frame, each test mass relative
-//! to its optical assembly, and the optical assemblies' angles and rates.
+//! PNG and SVG: the spacecraft's drift from its nominal position (its
+//! orbit), the spacecraft relative to the formation frame, each test mass
+//! relative to its optical assembly, the optical assemblies' angles and
+//! rates, u as applied and a flown controller's measurements.
 //!
-//! Each figure has four or two panels sharing the time axis; every axis is
-//! labelled with its quantity and unit, scaled to an SI prefix that makes
-//! its numbers readable (um, nrad, ...).
+//! Each figure has panels sharing the time axis, their legends above the
+//! data; every axis is labelled with its quantity and unit, scaled to an
+//! SI prefix that makes its numbers readable (um, nrad, ...). The y axis
+//! spans the data after its settling transient ([`settled`]), which is
+//! shaded and may run off scale. `[plots]` in the scenario picks the
+//! figures, the time window, their size and the settling time.
 
+use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
+use dfacs_analysis::control::flight::TelemetryLayout;
 use dfacs_core::blocks;
-use dfacs_core::inertial::track;
-use dfacs_core::inputs::ASTRONOMICAL_UNIT;
 use dfacs_core::params::Params;
 use dfacs_core::rotation::attitude_error;
 use dfacs_core::simulate::History;
@@ -21,8 +25,10 @@ use nalgebra::{Vector3, Vector4};
 use plotters::coord::Shift;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use crate::output::write_atomic;
+use crate::scenario::PlotSpec;
 
 pub mod asd;
 pub mod validation;
@@ -66,12 +72,15 @@ fn register_font() -> Result<(), PlotError> {
 }
 
 /// How a panel's values are shown.
-#[derive(Clone, Copy)]
 enum Unit {
     /// An SI unit, given the prefix that suits the data (`m` as `um`).
-    Si(&'static str),
-    /// A fixed unit: values divided by `per` (the AU).
+    Si(String),
+    /// A fixed unit: values divided by `per` (km).
     Fixed(&'static str, f64),
+}
+
+fn si(unit: &str) -> Unit {
+    Unit::Si(unit.to_owned())
 }
 
 struct Series {
@@ -81,7 +90,7 @@ struct Series {
 
 struct Panel {
     /// What the panel shows, its caption.
-    title: &'static str,
+    title: String,
     /// The quantity on the y axis, e.g. `r_M1`.
     symbol: String,
     unit: Unit,
@@ -91,6 +100,8 @@ struct Panel {
 struct Figure {
     stem: String,
     title: String,
+    /// A line under the panels, where the figure needs one to be read right.
+    note: Option<&'static str>,
     /// Rows and columns of panels.
     grid: (usize, usize),
     panels: Vec<Panel>,
@@ -108,99 +119,150 @@ fn components(labels: &[&str; 3], rows: &[Vector3<f64>]) -> Vec<Series> {
         .collect()
 }
 
-fn panel(title: &'static str, symbol: &str, unit: Unit, series: Vec<Series>) -> Panel {
+fn panel(title: &str, symbol: &str, unit: Unit, series: Vec<Series>) -> Panel {
     Panel {
-        title,
+        title: title.to_owned(),
         symbol: symbol.to_owned(),
         unit,
         series,
     }
 }
 
+fn figure(stem: &str, title: &str, grid: (usize, usize), panels: Vec<Panel>) -> Figure {
+    Figure {
+        stem: stem.to_owned(),
+        title: title.to_owned(),
+        note: None,
+        grid,
+        panels,
+    }
+}
+
+/// The block a measurement belongs to and its label in the block's
+/// panel: `r_M1_2` is `r_M1`'s y, `zeta1` the `zeta` block's `zeta1`.
+fn measured_block(name: &str) -> (&str, String) {
+    let component = name.rsplit_once('_').and_then(|(block, k)| {
+        let axis = crate::AXES.get(k.parse::<usize>().ok()?.checked_sub(1)?)?;
+        Some((block, (*axis).to_owned()))
+    });
+    component.unwrap_or_else(|| {
+        (
+            name.trim_end_matches(|c: char| c.is_ascii_digit()),
+            name.to_owned(),
+        )
+    })
+}
+
+/// A flown controller's measurements `y`, one panel per measured block
+/// (consecutive entries of one block and unit), as the controller took
+/// them at its latest sample before each row.
+fn measurements(history: &History, layout: &TelemetryLayout) -> Option<Figure> {
+    let width = history.telemetry_width;
+    if width == 0 || layout.width() != width || history.telemetry.len() != width * history.t.len() {
+        return None;
+    }
+    let mut panels: Vec<Panel> = Vec::new();
+    for (k, signal) in layout.measurements.iter().enumerate() {
+        let (block, label) = measured_block(&signal.name);
+        // Named as history.csv names the columns.
+        let symbol = format!("y.{block}");
+        let series = Series {
+            label,
+            values: history
+                .telemetry
+                .chunks_exact(width)
+                .map(|row| row[k])
+                .collect(),
+        };
+        match panels.last_mut() {
+            Some(p)
+                if p.symbol == symbol && matches!(&p.unit, Unit::Si(u) if *u == signal.unit) =>
+            {
+                p.series.push(series);
+            }
+            _ => panels.push(panel(
+                &format!("{block} as measured"),
+                &symbol,
+                si(&signal.unit),
+                vec![series],
+            )),
+        }
+    }
+    Some(figure(
+        "measurements",
+        "Measurements y as the controller took them (sensor noise included)",
+        (panels.len().div_ceil(2), 2),
+        panels,
+    ))
+}
+
 /// The figures of a run.
-fn figures(history: &History, params: &Params<f64>) -> Vec<Figure> {
+fn figures(
+    history: &History,
+    params: &Params<f64>,
+    telemetry: Option<&TelemetryLayout>,
+) -> Vec<Figure> {
     let nominal = nominal(params);
-    let track = track(history, params);
     let states: Vec<State<f64>> = history.x.iter().map(State::from_flat).collect();
-    let quaternion_series = ["q0", "q1", "q2", "q3"]
-        .iter()
-        .enumerate()
-        .map(|(k, l)| Series {
-            label: (*l).to_owned(),
-            values: track.q_si.iter().map(|q: &Vector4<f64>| q[k]).collect(),
-        })
-        .collect();
-    let au = Unit::Fixed("AU", ASTRONOMICAL_UNIT);
-    let inertial = Figure {
-        stem: "inertial".into(),
-        title: "Inertial states (IRF): virtual centre O and spacecraft S".into(),
-        grid: (3, 2),
-        panels: vec![
-            panel(
-                "virtual centre position",
-                "r_O",
-                au,
-                components(&crate::AXES, &track.r_o),
-            ),
-            panel(
-                "virtual centre velocity",
-                "v_O",
-                Unit::Si("m/s"),
-                components(&crate::AXES, &track.v_o),
-            ),
-            panel(
-                "spacecraft from the centre",
-                "r_S - r_O",
-                Unit::Si("m"),
-                components(&crate::AXES, &track.r_so),
-            ),
-            panel(
-                "spacecraft velocity from the centre's",
-                "v_S - v_O",
-                Unit::Si("m/s"),
-                components(&crate::AXES, &track.v_so),
-            ),
-            panel(
-                "spacecraft attitude",
-                "q_SI",
-                Unit::Fixed("1", 1.0),
-                quaternion_series,
-            ),
-            panel(
-                "spacecraft rate (SRF)",
-                "w_SI",
-                Unit::Si("rad/s"),
-                components(&crate::AXES, &track.w_si),
-            ),
-        ],
+    let pick = |f: &dyn Fn(&State<f64>) -> Vector3<f64>| states.iter().map(f).collect::<Vec<_>>();
+
+    let offset = pick(&|x| vector(x.r_s) - vector(nominal.r_s));
+    let mut offset_series = components(&crate::AXES, &offset);
+    offset_series.push(Series {
+        label: "|r|".to_owned(),
+        values: offset.iter().map(Vector3::norm).collect(),
+    });
+    let orbit = Figure {
+        note: Some(
+            "The DFACS does not control the orbit: this drift is the spacecraft's free orbit \
+             departing from the formation's nominal point, not a control error.",
+        ),
+        ..figure(
+            "orbit",
+            "Spacecraft offset from its nominal position in the formation frame (FRF)",
+            (2, 1),
+            vec![
+                panel(
+                    "position from nominal (FRF)",
+                    "r_s - r_s,nominal",
+                    Unit::Fixed("km", 1e3),
+                    offset_series,
+                ),
+                panel(
+                    "velocity from nominal (FRF)",
+                    "v_s - v_s,nominal",
+                    si("m/s"),
+                    components(
+                        &crate::AXES,
+                        &pick(&|x| vector(x.v_s) - vector(nominal.v_s)),
+                    ),
+                ),
+            ],
+        )
     };
 
-    let pick = |f: &dyn Fn(&State<f64>) -> Vector3<f64>| states.iter().map(f).collect::<Vec<_>>();
     let q_nominal = quaternion(nominal.q_s);
-    let spacecraft = Figure {
-        stem: "spacecraft".into(),
-        title: "Spacecraft relative to the formation frame (FRF)".into(),
-        grid: (2, 2),
-        panels: vec![
+    let spacecraft = figure(
+        "spacecraft",
+        "Spacecraft relative to the formation frame (FRF)",
+        (2, 2),
+        vec![
             panel(
                 "position from nominal (FRF)",
                 "r_s - r_s,nominal",
-                Unit::Si("m"),
-                components(
-                    &crate::AXES,
-                    &pick(&|x| vector(x.r_s) - vector(nominal.r_s)),
-                ),
+                si("m"),
+                components(&crate::AXES, &offset),
             ),
             panel(
                 "velocity (FRF)",
                 "v_s",
-                Unit::Si("m/s"),
+                si("m/s"),
                 components(&crate::AXES, &pick(&|x| vector(x.v_s))),
             ),
             panel(
                 "attitude error from nominal (SRF)",
                 "dtheta_s",
-                Unit::Si("rad"),
+                si("rad"),
                 components(
                     &crate::AXES,
                     &pick(&|x| attitude_error(&q_nominal, &quaternion(x.q_s))),
@@ -209,40 +271,40 @@ fn figures(history: &History, params: &Params<f64>) -> Vec<Figure> {
             panel(
                 "rate relative to FRF (SRF)",
                 "w_s",
-                Unit::Si("rad/s"),
+                si("rad/s"),
                 components(&crate::AXES, &pick(&|x| vector(x.w_s))),
             ),
         ],
-    };
+    );
 
     let identity = Vector4::new(1.0, 0.0, 0.0, 0.0);
     let test_mass = |i: usize| {
         let name = |s: &str| format!("{s}{}", i + 1);
-        Figure {
-            stem: format!("tm{}", i + 1),
-            title: format!(
+        figure(
+            &format!("tm{}", i + 1),
+            &format!(
                 "Test mass {} relative to its housing (ORF_{})",
                 i + 1,
                 i + 1
             ),
-            grid: (2, 2),
-            panels: vec![
+            (2, 2),
+            vec![
                 panel(
                     "position (ORF)",
                     &name("r_M"),
-                    Unit::Si("m"),
+                    si("m"),
                     components(&crate::AXES, &pick(&|x| vector(x.tm[i].r_m))),
                 ),
                 panel(
                     "velocity (ORF)",
                     &name("v_M"),
-                    Unit::Si("m/s"),
+                    si("m/s"),
                     components(&crate::AXES, &pick(&|x| vector(x.tm[i].v_m))),
                 ),
                 panel(
                     "attitude, small angles (ORF)",
                     &name("theta_M"),
-                    Unit::Si("rad"),
+                    si("rad"),
                     components(
                         &crate::AXES,
                         &pick(&|x| attitude_error(&identity, &quaternion(x.tm[i].q_m))),
@@ -251,11 +313,11 @@ fn figures(history: &History, params: &Params<f64>) -> Vec<Figure> {
                 panel(
                     "rate relative to ORF (MRF)",
                     &name("w_M"),
-                    Unit::Si("rad/s"),
+                    si("rad/s"),
                     components(&crate::AXES, &pick(&|x| vector(x.tm[i].w_m))),
                 ),
             ],
-        }
+        )
     };
 
     let joints = |value: fn(&dfacs_core::state::Joint<f64>) -> f64| {
@@ -266,21 +328,16 @@ fn figures(history: &History, params: &Params<f64>) -> Vec<Figure> {
             })
             .collect()
     };
-    let assemblies = Figure {
-        stem: "oa".into(),
-        title: "Optical assemblies: angle from nominal and rate".into(),
-        grid: (2, 1),
-        panels: vec![
-            panel(
-                "angle from nominal",
-                "zeta",
-                Unit::Si("rad"),
-                joints(|j| j.zeta),
-            ),
-            panel("rate", "dzeta", Unit::Si("rad/s"), joints(|j| j.dzeta)),
+    let assemblies = figure(
+        "oa",
+        "Optical assemblies: angle from nominal and rate",
+        (2, 1),
+        vec![
+            panel("angle from nominal", "zeta", si("rad"), joints(|j| j.zeta)),
+            panel("rate", "dzeta", si("rad/s"), joints(|j| j.dzeta)),
         ],
-    };
-    let mut out = vec![inertial, spacecraft];
+    );
+    let mut out = vec![orbit, spacecraft];
     out.extend((0..ASSEMBLIES).map(test_mass));
     out.push(assemblies);
     // u as applied, one panel per block, where the run recorded it.
@@ -299,27 +356,44 @@ fn figures(history: &History, params: &Params<f64>) -> Vec<Figure> {
                         values: history.u.iter().map(|u| u[i]).collect(),
                     })
                     .collect();
-                panel(b.name, b.name, Unit::Si(b.unit), series)
+                panel(b.name, b.name, si(b.unit), series)
             })
             .collect::<Vec<_>>();
-        out.push(Figure {
-            stem: "inputs".into(),
-            title: "Control input u as applied (held command, saturation, actuator noise)".into(),
-            grid: (panels.len().div_ceil(2), 2),
+        out.push(figure(
+            "inputs",
+            "Control input u as applied (held command, saturation, actuator noise)",
+            (panels.len().div_ceil(2), 2),
             panels,
-        });
+        ));
     }
+    out.extend(telemetry.and_then(|layout| measurements(history, layout)));
     out
 }
 
-/// The stems of a run's figures, in order (`inputs` where the run
-/// recorded u, as `dfacs simulate` does).
-pub fn figure_stems() -> Vec<String> {
-    let mut stems = vec!["inertial".to_owned(), "spacecraft".to_owned()];
-    stems.extend((1..=ASSEMBLIES).map(|i| format!("tm{i}")));
-    stems.push("oa".to_owned());
-    stems.push("inputs".to_owned());
-    stems
+/// Every figure a run can draw, by stem: the state curves, u as applied,
+/// a flown controller's measurements and a judged run's ASD (`asd`).
+pub fn figure_names() -> Vec<String> {
+    let mut names = vec!["orbit".to_owned(), "spacecraft".to_owned()];
+    names.extend((1..=ASSEMBLIES).map(|i| format!("tm{i}")));
+    names.extend(["oa", "inputs", "measurements", "asd"].map(str::to_owned));
+    names
+}
+
+/// Whether `spec` asks for the figure `stem`.
+pub fn wanted(spec: &PlotSpec, stem: &str) -> bool {
+    spec.figures
+        .as_ref()
+        .is_none_or(|names| names.iter().any(|n| n == stem))
+}
+
+/// The stems of the time-history figures a run draws, in order (`inputs`
+/// where the run recorded u, as `dfacs simulate` does; `measurements`
+/// where a controller flew).
+pub fn figure_stems(spec: &PlotSpec, flown: bool) -> Vec<String> {
+    figure_names()
+        .into_iter()
+        .filter(|s| s != "asd" && (flown || s != "measurements") && wanted(spec, s))
+        .collect()
 }
 
 /// The SI prefix (as a power of 1000) that puts `magnitude` in [1, 1000).
@@ -414,16 +488,33 @@ fn tick_label(value: f64, range: f64) -> String {
     }
 }
 
-/// The y range of the values, in display units, padded 5%; a constant gets
-/// a band around it.
-fn y_range(panel: &Panel, per: f64) -> (f64, f64) {
-    let (lo, hi) = panel
-        .series
-        .iter()
-        .flat_map(|s| s.values.iter())
+/// The lowest and highest of `values`, NaN left out.
+fn bounds<'a>(values: impl IntoIterator<Item = &'a f64>) -> (f64, f64) {
+    values
+        .into_iter()
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
-            (lo.min(v / per), hi.max(v / per))
-        });
+            (lo.min(*v), hi.max(*v))
+        })
+}
+
+/// The index from which `values` have settled: past the last sample of
+/// the first half lying further outside the second half's range than that
+/// range is wide. Noise, an oscillation or a drift (even one starting
+/// from rest) stays within that band; a transient decaying into them does
+/// not, and is left out of the y autoscale, so that the steady state
+/// spans at least a third of the axis.
+fn settled(values: &[f64]) -> usize {
+    let half = values.len() / 2;
+    let (lo, hi) = bounds(&values[half..]);
+    let width = hi - lo;
+    values[..half]
+        .iter()
+        .rposition(|v| *v < lo - width || *v > hi + width)
+        .map_or(0, |i| i + 1)
+}
+
+/// The y range of `(lo, hi)` padded 5%; a constant gets a band around it.
+fn y_range((lo, hi): (f64, f64)) -> (f64, f64) {
     if !(lo.is_finite() && hi.is_finite()) {
         (-1.0, 1.0)
     } else if !(hi - lo).is_finite() {
@@ -438,35 +529,84 @@ fn y_range(panel: &Panel, per: f64) -> (f64, f64) {
     }
 }
 
-fn draw_panel<DB: DrawingBackend>(
+/// The runs of consecutive `points` inside `y` (x is inside by the
+/// caller's choice of rows): plotters pins points outside the plotting
+/// area to its edge, which would draw an off-scale transient as a line
+/// along the frame.
+pub(crate) fn inside(points: &[(f64, f64)], y: (f64, f64)) -> Vec<Vec<(f64, f64)>> {
+    points
+        .split(|p| !(y.0..=y.1).contains(&p.1))
+        .filter(|run| !run.is_empty())
+        .map(<[_]>::to_vec)
+        .collect()
+}
+
+/// What a figure's panels draw: the rows in the time window and where
+/// the y autoscale starts, if given.
+struct View<'a> {
+    t: &'a [f64],
+    rows: Range<usize>,
+    /// The window [s].
+    window: (f64, f64),
+    settle: Option<f64>,
+}
+
+fn draw_panel<'a, DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
-    panel: &Panel,
-    t: &[f64],
+    panel: &'a Panel,
+    view: &View,
     (t_unit, t_per): (&str, f64),
 ) -> Result<(), PlotError> {
-    let (unit, per) = match panel.unit {
-        Unit::Fixed(unit, per) => (unit.to_owned(), per),
+    let rows = view.rows.clone();
+    // Every series has a value per row; one that had not would draw empty.
+    let window = |s: &'a Series| s.values.get(rows.clone()).unwrap_or(&[]);
+    let start = match view.settle {
+        Some(s) => view.t[rows.clone()].partition_point(|t| *t < s),
+        None => panel
+            .series
+            .iter()
+            .map(|s| settled(window(s)))
+            .max()
+            .unwrap_or(0),
+    };
+    // A window that ends before the settling time is scaled whole.
+    let start = if start < rows.len() { start } else { 0 };
+    let steady = || {
+        panel
+            .series
+            .iter()
+            .flat_map(|s| window(s).get(start..).unwrap_or(&[]))
+    };
+    let (unit, per) = match &panel.unit {
+        Unit::Fixed(unit, per) => ((*unit).to_owned(), *per),
         Unit::Si(unit) => {
-            let magnitude = panel
-                .series
-                .iter()
-                .flat_map(|s| s.values.iter())
-                .fold(0.0f64, |m, v| m.max(v.abs()));
+            let magnitude = steady().fold(0.0f64, |m, v| m.max(v.abs()));
             let (exponent, p) = prefix(magnitude);
             (format!("{p}{unit}"), 10f64.powi(exponent))
         }
     };
-    let (lo, hi) = y_range(panel, per);
-    let t_end = (t.last().copied().unwrap_or(0.0) / t_per).max(f64::MIN_POSITIVE);
-    let mut chart = ChartBuilder::on(area)
-        .caption(panel.title, ("sans-serif", 22))
+    let (lo, hi) = bounds(steady());
+    let (lo, hi) = y_range((lo / per, hi / per));
+    let (t0, t1) = (view.window.0 / t_per, view.window.1 / t_per);
+    let entries: Vec<(String, ShapeStyle)> = panel
+        .series
+        .iter()
+        .zip(COLOURS.iter().cycle())
+        .map(|(s, c)| (s.label.clone(), c.stroke_width(2)))
+        .collect();
+    let body = area
+        .titled(&panel.title, ("sans-serif", 22))
+        .map_err(plot_error)?;
+    let body = legend_strip(&body, &entries)?;
+    let mut chart = ChartBuilder::on(&body)
         .margin(10)
+        .margin_top(4)
         .margin_right(30)
         .x_label_area_size(50)
         .y_label_area_size(110)
-        .build_cartesian_2d(0.0..t_end, lo..hi)
+        .build_cartesian_2d(t0..t1, lo..hi)
         .map_err(plot_error)?;
-    let x_label = |v: &f64| tick_label(*v, t_end);
+    let x_label = |v: &f64| tick_label(*v, t1 - t0);
     let y_label = |v: &f64| tick_label(*v, hi - lo);
     chart
         .configure_mesh()
@@ -479,22 +619,98 @@ fn draw_panel<DB: DrawingBackend>(
         .light_line_style(RGBColor(235, 235, 235))
         .draw()
         .map_err(plot_error)?;
-    let lines = panel
+    // Shaded: the transient left out of the y scale, up to its last
+    // sample off scale.
+    let off_scale = panel
         .series
         .iter()
-        .zip(COLOURS.iter().cycle())
-        .map(|(series, colour)| {
-            let points: Vec<(f64, f64)> = decimate(&series.values)
-                .into_iter()
-                .map(|i| (t[i] / t_per, series.values[i] / per))
-                .collect();
-            // Wide strokes join a dense zigzag (noise) with miters that
-            // reach far outside the plotting area.
-            let width = if points.len() > DENSE { 1 } else { 2 };
-            (points, series.label.clone(), colour.stroke_width(width))
+        .filter_map(|s| {
+            window(s)
+                .get(..start)?
+                .iter()
+                .rposition(|v| !(lo..=hi).contains(&(v / per)))
         })
-        .collect();
-    lines_with_legend(&mut chart, lines, SeriesLabelPosition::UpperRight)
+        .max();
+    if let Some(last) = off_scale {
+        let settle = view.t[rows.start + last + 1] / t_per;
+        chart
+            .draw_series([Rectangle::new(
+                [(t0, lo), (settle, hi)],
+                RGBColor(120, 120, 120).mix(0.12).filled(),
+            )])
+            .map_err(plot_error)?;
+    }
+    for (series, (_, style)) in panel.series.iter().zip(&entries) {
+        let values = window(series);
+        let points: Vec<(f64, f64)> = decimate(values)
+            .into_iter()
+            .map(|i| (view.t[rows.start + i] / t_per, values[i] / per))
+            .collect();
+        // Wide strokes join a dense zigzag (noise) with miters that
+        // reach far outside the plotting area.
+        let style = if points.len() > DENSE {
+            style.stroke_width(1)
+        } else {
+            *style
+        };
+        for run in inside(&points, (lo, hi)) {
+            chart
+                .draw_series(LineSeries::new(run, style))
+                .map_err(plot_error)?;
+        }
+    }
+    Ok(())
+}
+
+/// Draws `entries` (a label and its line's style each) in rows across the
+/// top of `area`, beside the data rather than on it; returns the area
+/// below them.
+pub(crate) fn legend_strip<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    entries: &[(String, ShapeStyle)],
+) -> Result<DrawingArea<DB, Shift>, PlotError> {
+    const ROW: i32 = 24;
+    const SWATCH: i32 = 26;
+    let font = ("sans-serif", 16)
+        .into_text_style(area)
+        .pos(Pos::new(HPos::Left, VPos::Center));
+    let (width, _) = area.dim_in_pixel();
+    let width = i32::try_from(width).unwrap_or(i32::MAX);
+    // Each entry's width: swatch, gap, label, space before the next.
+    let sizes = entries
+        .iter()
+        .map(|(label, _)| {
+            let (w, _) = area.estimate_text_size(label, &font).map_err(plot_error)?;
+            Ok(SWATCH + 6 + i32::try_from(w).unwrap_or(0) + 22)
+        })
+        .collect::<Result<Vec<i32>, PlotError>>()?;
+    let mut rows: Vec<Vec<usize>> = vec![Vec::new()];
+    let mut used = 0;
+    for (k, w) in sizes.iter().enumerate() {
+        if used + w > width - 20 && rows.last().is_some_and(|r| !r.is_empty()) {
+            rows.push(Vec::new());
+            used = 0;
+        }
+        used += w;
+        if let Some(row) = rows.last_mut() {
+            row.push(k);
+        }
+    }
+    for (r, row) in (0i32..).zip(&rows) {
+        let y = ROW * r + ROW / 2;
+        let total: i32 = row.iter().map(|&k| sizes[k]).sum();
+        let mut x = (width - total) / 2;
+        for &k in row {
+            let (label, style) = &entries[k];
+            area.draw(&PathElement::new(vec![(x, y), (x + SWATCH, y)], *style))
+                .map_err(plot_error)?;
+            area.draw(&Text::new(label.clone(), (x + SWATCH + 6, y), font.clone()))
+                .map_err(plot_error)?;
+            x += sizes[k];
+        }
+    }
+    let height = i32::try_from(rows.len()).unwrap_or(1) * ROW + 4;
+    Ok(area.split_vertically(height).1)
 }
 
 /// A chart on f64 axes.
@@ -529,15 +745,26 @@ pub(crate) fn lines_with_legend<'a, DB: DrawingBackend + 'a>(
 fn draw_figure<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
     figure: &Figure,
-    t: &[f64],
+    view: &View,
 ) -> Result<(), PlotError> {
     root.fill(&WHITE).map_err(plot_error)?;
-    let root = root
+    let mut root = root
         .titled(&figure.title, ("sans-serif", 30))
         .map_err(plot_error)?;
-    let time = time_unit(t.last().copied().unwrap_or(0.0));
+    if let Some(note) = figure.note {
+        let (_, height) = root.dim_in_pixel();
+        let (body, foot) = root.split_vertically(height.saturating_sub(40));
+        foot.draw(&Text::new(
+            note,
+            (30, 14),
+            ("sans-serif", 18).into_font().color(&RGBColor(80, 80, 80)),
+        ))
+        .map_err(plot_error)?;
+        root = body;
+    }
+    let time = time_unit(view.window.1 - view.window.0);
     for (area, panel) in root.split_evenly(figure.grid).iter().zip(&figure.panels) {
-        draw_panel(area, panel, t, time)?;
+        draw_panel(area, panel, view, time)?;
     }
     root.present().map_err(plot_error)
 }
@@ -572,39 +799,104 @@ pub(crate) fn write_png_and_svg(
 /// A state figure over the run's times.
 struct TimeFigure<'a> {
     figure: &'a Figure,
-    t: &'a [f64],
+    view: &'a View<'a>,
 }
 
 impl Drawable for TimeFigure<'_> {
     fn draw<DB: DrawingBackend>(&self, root: DrawingArea<DB, Shift>) -> Result<(), PlotError> {
-        draw_figure(root, self.figure, self.t)
+        draw_figure(root, self.figure, self.view)
     }
 }
 
-/// Pixel size of a figure with `rows` rows of panels.
-fn size(rows: usize) -> (u32, u32) {
-    if rows > 2 { (1400, 1400) } else { (1400, 1000) }
+/// Pixel size of a figure: `spec`'s, else `default`.
+pub(crate) fn size(spec: &PlotSpec, default: (u32, u32)) -> (u32, u32) {
+    (
+        spec.width.unwrap_or(default.0),
+        spec.height.unwrap_or(default.1),
+    )
 }
 
-/// Renders every figure of `history` into `dir` as `STEM.png` and
-/// `STEM.svg`; returns the files written.
+/// Renders the figures of `history` that `spec` asks for into `dir` as
+/// `STEM.png` and `STEM.svg`, with a flown controller's measurements where
+/// `telemetry` says what its telemetry holds; returns the files written.
 pub fn render(
     dir: &Path,
     history: &History,
     params: &Params<f64>,
+    telemetry: Option<&TelemetryLayout>,
+    spec: &PlotSpec,
 ) -> Result<Vec<PathBuf>, PlotError> {
+    let t = &history.t;
+    let window = spec
+        .window
+        .map_or((0.0, t.last().copied().unwrap_or(0.0)), |[t0, t1]| (t0, t1));
+    let view = View {
+        t,
+        rows: t.partition_point(|t| *t < window.0)..t.partition_point(|t| *t <= window.1),
+        window: (window.0, window.1.max(window.0 + f64::MIN_POSITIVE)),
+        settle: spec.settle,
+    };
     let mut written = Vec::new();
-    for figure in figures(history, params) {
+    for figure in figures(history, params, telemetry) {
+        if !wanted(spec, &figure.stem) {
+            continue;
+        }
+        let default = if figure.grid.0 > 2 {
+            (1400, 1400)
+        } else {
+            (1400, 1000)
+        };
         let drawable = TimeFigure {
             figure: &figure,
-            t: &history.t,
+            view: &view,
         };
         written.extend(write_png_and_svg(
             dir,
             &figure.stem,
-            size(figure.grid.0),
+            size(spec, default),
             &drawable,
         )?);
     }
     Ok(written)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_decaying_transient_is_left_out_and_a_drift_or_oscillation_kept() {
+        // A transient of 100 decaying with a 50-sample time constant into
+        // noise of amplitude 1: scaled from where it has fallen to a few.
+        let transient: Vec<f64> = (0..2000)
+            .map(|i| 100.0 * (-f64::from(i) / 50.0).exp() + (-1f64).powi(i))
+            .collect();
+        let from = settled(&transient);
+        assert!((150..300).contains(&from), "{from}");
+        // A drift from rest, a quadratic one and an oscillation: all kept
+        // (a ramp's first sample lies one step beyond the band's edge).
+        let ramp: Vec<f64> = (0..2000).map(f64::from).collect();
+        let square: Vec<f64> = (0..2000).map(|i| f64::from(i).powi(2)).collect();
+        let wave: Vec<f64> = (0..2000).map(|i| (f64::from(i) / 30.0).sin()).collect();
+        for values in [&ramp, &square, &wave] {
+            assert!(settled(values) <= 1, "{}", settled(values));
+        }
+        assert_eq!(settled(&[]), 0);
+    }
+
+    #[test]
+    fn measurements_are_grouped_by_block() {
+        assert_eq!(measured_block("r_M1_2"), ("r_M1", "y".to_owned()));
+        assert_eq!(measured_block("dth_s_3"), ("dth_s", "z".to_owned()));
+        assert_eq!(measured_block("zeta2"), ("zeta", "zeta2".to_owned()));
+    }
+
+    #[test]
+    fn points_off_scale_split_a_line() {
+        let points = [(0.0, 5.0), (1.0, 0.5), (2.0, 0.7), (3.0, 9.0), (4.0, 0.1)];
+        assert_eq!(
+            inside(&points, (0.0, 1.0)),
+            [vec![(1.0, 0.5), (2.0, 0.7)], vec![(4.0, 0.1)]]
+        );
+    }
 }
