@@ -18,7 +18,6 @@
 //!   [`reference`], [`jacobian`], [`absolute`], [`double_double`],
 //!   [`inputs`], [`integrate`], [`scalar`].
 
-pub mod inertial;
 pub mod model;
 pub mod noise;
 pub mod plant;
