@@ -31,6 +31,7 @@ use crate::output::write_atomic;
 use crate::scenario::PlotSpec;
 
 pub mod asd;
+mod glyphs;
 pub mod validation;
 
 /// The font every label uses, shipped with the program (the bitmap
@@ -787,7 +788,7 @@ pub(crate) fn write_png_and_svg(
     // partial file is `STEM.partial.png`.
     let png = dir.join(format!("{stem}.png"));
     let partial = dir.join(format!("{stem}.partial.png"));
-    figure.draw(BitMapBackend::new(&partial, pixels).into_drawing_area())?;
+    figure.draw(glyphs::Glyphs(BitMapBackend::new(&partial, pixels)).into_drawing_area())?;
     std::fs::rename(&partial, &png).map_err(plot_error)?;
     let svg = dir.join(format!("{stem}.svg"));
     let mut text = String::new();
