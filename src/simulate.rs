@@ -268,6 +268,9 @@ fn write_closed_loop(
     write_controller(&dir.join("controller.json"), &record)?;
     if let Some(figures) = &record.flown {
         write_loops(&dir.join("loops.npz"), &figures.shapes)?;
+        if plots::wanted(&resolved.plots, "loops") {
+            plots::loops::write_plot(dir, &figures.shapes, &figures.margins, &resolved.plots)?;
+        }
     }
     controller_file::write_npz(
         &dir.join("controller.npz"),
@@ -316,7 +319,9 @@ fn write_closed_loop(
         Ok(report) => {
             write_compliance(&dir.join("compliance.json"), &report, spec, rate)?;
             write_spectra(&dir.join("asd.csv"), &report, &judged.requirement)?;
-            plots::asd::write_plot(dir, &report, &judged.requirement)?;
+            if plots::wanted(&resolved.plots, "asd") {
+                plots::asd::write_plot(dir, &report, &judged.requirement, &resolved.plots)?;
+            }
             for a in &report.axes {
                 let v = &a.verdict;
                 writeln!(
@@ -390,7 +395,15 @@ fn write_budget(
         .iter()
         .map(|&(test_mass, axis)| 3 * test_mass.saturating_sub(1) + axis)
         .collect();
-    plots::budget::write_plot(dir, &report, &judged.requirement, &judged_rows)?;
+    if plots::wanted(&resolved.plots, "budget") {
+        plots::budget::write_plot(
+            dir,
+            &report,
+            &judged.requirement,
+            &judged_rows,
+            &resolved.plots,
+        )?;
+    }
     let agreeing = report.agreement.iter().filter(|a| a.agrees).count();
     let mut lines = format!(
         "  noise budget against the run: {agreeing} of {} residuals agree (budget.json)\n",
@@ -560,12 +573,21 @@ impl Files<'_> {
                          `u_command`, `xc`, `saturated`, each with `NAME_names` and `NAME_units`"
                     ),
                 ),
-                note("*.png, *.svg", &plots::figure_stems().join(", ")),
+                note(
+                    "*.png, *.svg",
+                    &plots::figure_stems(&resolved.plots, flown.is_some()).join(", "),
+                ),
             ],
             columns: table.columns(),
         };
         record.write(&folder.path("run.json"))?;
-        plots::render(folder.dir(), history, &resolved.params)?;
+        plots::render(
+            folder.dir(),
+            history,
+            &resolved.params,
+            flown.map(|f| &f.telemetry),
+            &resolved.plots,
+        )?;
         Ok(())
     }
 }
@@ -645,7 +667,7 @@ fn summary(
     out += &format!(
         "  wrote {}: history.csv, history.npz, run.json, {} (.png, .svg)\n",
         dir.display(),
-        plots::figure_stems().join(", ")
+        plots::figure_stems(&r.plots, r.controller.is_some()).join(", ")
     );
     out
 }

@@ -13,11 +13,9 @@ use plotters::prelude::*;
 use dfacs_analysis::closed_loop::BudgetReport;
 use dfacs_analysis::compliance::Requirement;
 
-use super::legend::{Entry, PALETTE, draw_legend};
-use super::{Drawable, PlotError, plot_error, write_png_and_svg};
+use crate::scenario::PlotSpec;
 
-/// Width of the legend strip [px].
-const LEGEND: u32 = 330;
+use super::{Drawable, PALETTE, PlotError, legend_strip, plot_error, size, write_png_and_svg};
 
 struct BudgetFigure<'a> {
     report: &'a BudgetReport,
@@ -119,7 +117,7 @@ impl BudgetFigure<'_> {
         chart
             .draw_series(std::iter::once(Rectangle::new(
                 [(low.log10(), y_lo), (high.log10(), y_hi)],
-                RGBColor(245, 245, 235).filled(),
+                RGBColor(235, 235, 215).mix(0.5).filled(),
             )))
             .map_err(plot_error)?;
         // Each source's layer between the running sums below and with it,
@@ -234,8 +232,33 @@ impl Drawable for BudgetFigure<'_> {
                 ("sans-serif", 28),
             )
             .map_err(plot_error)?;
-        let (width, _) = root.dim_in_pixel();
-        let (panels, legend) = root.split_horizontally(width.saturating_sub(LEGEND));
+        // Areas are shown by a thick stroke of their colour.
+        let area = |c: RGBColor| c.mix(0.75).stroke_width(12);
+        let mut entries: Vec<(String, ShapeStyle)> = self
+            .report
+            .budget
+            .sources
+            .iter()
+            .enumerate()
+            .map(|(s, (name, kind))| (format!("{name} ({})", kind.as_str()), area(colour(s))))
+            .collect();
+        entries.extend([
+            ("budget total".to_owned(), BLACK.stroke_width(2)),
+            (
+                "the run, log-binned (red: outside its bar)".to_owned(),
+                BLACK.stroke_width(6),
+            ),
+            (
+                "99% interval of an estimate of the budget".to_owned(),
+                RGBColor(90, 90, 90).stroke_width(2),
+            ),
+            (
+                "requirement (judged axes)".to_owned(),
+                RGBColor(170, 0, 0).stroke_width(3),
+            ),
+            ("band judged".to_owned(), area(RGBColor(235, 235, 215))),
+        ]);
+        let panels = legend_strip(&root, &entries)?;
         let outputs = self.report.budget.outputs.len();
         let rows = outputs.div_ceil(3).max(1);
         for (r, area) in panels
@@ -246,66 +269,26 @@ impl Drawable for BudgetFigure<'_> {
         {
             self.draw_panel(area, r)?;
         }
-        let mut entries: Vec<Entry> = self
-            .report
-            .budget
-            .sources
-            .iter()
-            .enumerate()
-            .map(|(s, (name, kind))| Entry {
-                label: format!("{name} ({})", kind.as_str()),
-                style: colour(s).mix(0.75).filled(),
-                filled: true,
-            })
-            .collect();
-        entries.extend([
-            Entry {
-                label: "budget total".to_owned(),
-                style: BLACK.stroke_width(2),
-                filled: false,
-            },
-            Entry {
-                label: "run, log-binned (red: outside)".to_owned(),
-                style: BLACK.filled(),
-                filled: true,
-            },
-            Entry {
-                label: "99% interval of the budget".to_owned(),
-                style: RGBColor(90, 90, 90).stroke_width(2),
-                filled: false,
-            },
-            Entry {
-                label: "requirement (judged axes)".to_owned(),
-                style: RGBColor(170, 0, 0).stroke_width(3),
-                filled: false,
-            },
-            Entry {
-                label: "band judged".to_owned(),
-                style: RGBColor(245, 245, 235).filled(),
-                filled: true,
-            },
-        ]);
-        let legend = legend.margin(40, 0, 10, 0);
-        draw_legend(&legend, "noise source (stacked PSD; line: alone)", &entries)?;
         root.present().map_err(plot_error)
     }
 }
 
 /// Writes `budget.png` and `budget.svg` into `dir`; `judged` the budget's
-/// rows the requirement applies to.
+/// rows the requirement applies to, `spec` the scenario's `[plots]`.
 pub fn write_plot(
     dir: &Path,
     report: &BudgetReport,
     requirement: &Requirement,
     judged: &[usize],
+    spec: &PlotSpec,
 ) -> Result<(), PlotError> {
     let rows = report.budget.outputs.len().div_ceil(3).max(1);
     #[allow(clippy::cast_possible_truncation)]
-    let size = (3 * 620 + LEGEND, 60 + 520 * rows as u32);
+    let pixels = size(spec, (3 * 640, 110 + 520 * rows as u32));
     let figure = BudgetFigure {
         report,
         requirement,
         judged,
     };
-    write_png_and_svg(dir, "budget", size, &figure).map(drop)
+    write_png_and_svg(dir, "budget", pixels, &figure).map(drop)
 }
