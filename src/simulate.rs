@@ -412,18 +412,16 @@ fn write_budget(
     for (a, saturated) in report.agreement.iter().zip(&report.saturated) {
         let why = saturated
             .iter()
-            .map(|(command, samples)| format!("{command} saturated in {samples} samples"))
-            .collect::<Vec<_>>();
+            .map(|(command, samples)| {
+                let plural = if *samples == 1.0 { "" } else { "s" };
+                format!("; {command} saturated in {samples} sample{plural}")
+            })
+            .collect::<String>();
         lines.push_str(&format!(
-            "    {}: {} of {} bins inside{}\n",
+            "    {}: {} of {} bins inside{why}\n",
             a.output,
             a.inside,
             a.bins.len(),
-            if why.is_empty() {
-                String::new()
-            } else {
-                format!(" ({}: not the linear loop)", why.join(", "))
-            }
         ));
     }
     Ok(lines)

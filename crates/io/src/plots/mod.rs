@@ -162,8 +162,8 @@ fn measurements(history: &History, layout: &TelemetryLayout) -> Option<Figure> {
     let mut panels: Vec<Panel> = Vec::new();
     for (k, signal) in layout.measurements.iter().enumerate() {
         let (block, label) = measured_block(&signal.name);
-        // Named as history.csv names the columns.
-        let symbol = format!("y.{block}");
+        // The caption names the columns as history.csv does (`y.r_M1.1`).
+        let symbol = block.to_owned();
         let series = Series {
             label,
             values: history
@@ -177,7 +177,7 @@ fn measurements(history: &History, layout: &TelemetryLayout) -> Option<Figure> {
                 p.series.push(series);
             }
             _ => panels.push(panel(
-                &format!("{block} as measured"),
+                &format!("{block} as measured (y.{block})"),
                 &symbol,
                 si(&signal.unit),
                 vec![series],
