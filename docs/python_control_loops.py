@@ -36,21 +36,14 @@ for _threads in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
 import control  # noqa: E402
 import numpy as np  # noqa: E402
 
+# Beside this script: the same delay chains as the design there.
+from python_control_lqg import delay_system  # noqa: E402
+
 # |ours - python-control's| / max(1, |python-control's|) per point.
 SHAPE_TOLERANCE = 1e-6
 PHASE_TOLERANCE_DEG = 0.05
 GAIN_TOLERANCE_DB = 0.05
 CROSSOVER_TOLERANCE = 1e-3   # relative
-
-
-def delay_system(channels, samples, ts):
-    """`samples` one-sample delays in series on `channels` channels."""
-    one = control.ss(np.zeros((channels, channels)), np.eye(channels),
-                     np.eye(channels), np.zeros((channels, channels)), ts)
-    system = control.ss([], [], [], np.eye(channels), ts)
-    for _ in range(samples):
-        system = control.series(system, one)
-    return system
 
 
 def plant_and_controller(lin_dir, run_dir):

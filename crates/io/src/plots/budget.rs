@@ -15,7 +15,9 @@ use dfacs_analysis::compliance::Requirement;
 
 use crate::scenario::PlotSpec;
 
-use super::{Drawable, PALETTE, PlotError, legend_strip, plot_error, size, write_png_and_svg};
+use super::{
+    Drawable, PALETTE, PlotError, exponent_label, legend_strip, plot_error, size, write_png_and_svg,
+};
 
 struct BudgetFigure<'a> {
     report: &'a BudgetReport,
@@ -216,11 +218,6 @@ impl BudgetFigure<'_> {
         }
         Ok(())
     }
-}
-
-/// `10^v` written as `1e-3`, the exponent rounded.
-fn exponent_label(v: f64) -> String {
-    format!("1e{}", v.round())
 }
 
 impl Drawable for BudgetFigure<'_> {

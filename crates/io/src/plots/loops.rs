@@ -15,7 +15,9 @@ use dfacs_analysis::control::margins::LoopMargins;
 
 use crate::scenario::PlotSpec;
 
-use super::{Drawable, PALETTE, PlotError, legend_strip, plot_error, size, write_png_and_svg};
+use super::{
+    Drawable, PALETTE, PlotError, exponent_label, legend_strip, plot_error, size, write_png_and_svg,
+};
 
 /// The magnitudes drawn [dB]: a loop's gain runs to 300 dB at 1e-5 rad/s
 /// (a double integrator under integral action), which would flatten the
@@ -55,11 +57,6 @@ fn unwrapped_phase(curve: &[Complex<f64>]) -> Vec<f64> {
         out.push(p);
     }
     out
-}
-
-/// `10^v` written as `1e-3`, the exponent rounded.
-fn exponent_label(v: f64) -> String {
-    format!("1e{}", v.round())
 }
 
 impl LoopsFigure<'_> {

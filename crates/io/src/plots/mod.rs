@@ -467,6 +467,11 @@ fn decimate(values: &[f64]) -> Vec<usize> {
     keep
 }
 
+/// A log10 axis value `v` labelled as the power it stands for, `1e-3`.
+pub(crate) fn exponent_label(v: f64) -> String {
+    format!("1e{}", v.round())
+}
+
 /// Ten colours told apart in print and by most colour-blind readers
 /// (Tableau 10).
 pub(crate) const PALETTE: [RGBColor; 10] = [

@@ -11,7 +11,7 @@ use dfacs_core::blocks;
 use dfacs_core::state::ASSEMBLIES;
 use dfacs_core::validation::CaseResult;
 
-use super::{Drawable, PlotError, lines_with_legend, write_png_and_svg};
+use super::{Drawable, PlotError, exponent_label, lines_with_legend, write_png_and_svg};
 
 /// The difference over time [days] of the block of member `key` of the
 /// test-mass group, instance `instance`; empty if the layout lacks it.
@@ -72,7 +72,7 @@ fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, r: &CaseResult) -> Res
             .x_desc("t [days]")
             .y_desc(label)
             .y_labels((hi - lo) as usize + 1)
-            .y_label_formatter(&|v| format!("1e{v:.0}"))
+            .y_label_formatter(&|v| exponent_label(*v))
             .label_style(("sans-serif", 16))
             .axis_desc_style(("sans-serif", 18))
             .light_line_style(RGBColor(235, 235, 235))
