@@ -92,9 +92,16 @@ pub fn write_budget_npz(path: &Path, report: &BudgetReport) -> io::Result<()> {
             .map(|(r, k)| pick(r, k))
             .collect()
     };
-    let measured = per_bin(&|r, k| report.measured[r].bins[k].asd);
-    let dof = per_bin(&|r, k| report.measured[r].bins[k].dof);
-    let predicted = per_bin(&|r, k| report.predicted[r][k].sqrt());
+    let bin = |r: usize, k: usize| report.measured.get(r).and_then(|m| m.bins.get(k));
+    let measured = per_bin(&|r, k| bin(r, k).map_or(f64::NAN, |b| b.asd));
+    let dof = per_bin(&|r, k| bin(r, k).map_or(f64::NAN, |b| b.dof));
+    let predicted = per_bin(&|r, k| {
+        report
+            .predicted
+            .get(r)
+            .and_then(|p| p.get(k))
+            .map_or(f64::NAN, |v| v.sqrt())
+    });
     let (names, kinds): (Vec<String>, Vec<String>) = b
         .sources
         .iter()

@@ -405,10 +405,14 @@ pub struct NoiseBudget {
 }
 
 impl NoiseBudget {
-    /// Output `r`'s total PSD at each frequency.
+    /// Output `r`'s total PSD at each frequency (empty if there is no
+    /// output `r`).
     pub fn total(&self, r: usize) -> Vec<f64> {
+        let Some(sources) = self.psd.get(r) else {
+            return Vec::new();
+        };
         (0..self.frequency.len())
-            .map(|k| self.psd[r].iter().map(|s| s[k]).sum())
+            .map(|k| sources.iter().filter_map(|s| s.get(k)).sum())
             .collect()
     }
 }
