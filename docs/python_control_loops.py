@@ -36,8 +36,8 @@ for _threads in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
 import control  # noqa: E402
 import numpy as np  # noqa: E402
 
-# Beside this script: the same delay chains as the design there.
-from python_control_lqg import delay_system  # noqa: E402
+# Beside this script: the same model reading and delay chains as the design there.
+from python_control_lqg import delay_system, read_linear  # noqa: E402
 
 # |ours - python-control's| / max(1, |python-control's|) per point.
 SHAPE_TOLERANCE = 1e-6
@@ -47,26 +47,18 @@ CROSSOVER_TOLERANCE = 1e-3   # relative
 
 
 def plant_and_controller(lin_dir, run_dir):
-    lin = np.load(Path(lin_dir) / "linear.npz")
+    model = read_linear(lin_dir)
+    lin, keep, ts = model.lin, model.keep, model.ts
     ctrl = np.load(Path(run_dir) / "controller.npz")
-    states = list(lin["state_names"])
-    inputs = list(lin["input_names"])
-    outputs = list(lin["output_names"])
-    ts = float(lin["Ts"])
-    keep = [i for i, s in enumerate(states) if not s.startswith(("r_s_", "v_s_"))]
-    commands = [inputs.index(str(u)) for u in ctrl["output_names"]]
-    measured = [outputs.index(str(y)) for y in ctrl["input_names"]]
-    delays = set(int(v) for v in lin["output_delay"])
-    if len(delays) != 1:
-        raise SystemExit("this script delays every measurement alike")
-    (measurement_delay,) = delays
+    commands = [model.inputs.index(str(u)) for u in ctrl["output_names"]]
+    measured = [model.outputs.index(str(y)) for y in ctrl["input_names"]]
     a = lin["A"][np.ix_(keep, keep)]
     b = lin["B"][np.ix_(keep, commands)]
     c = lin["C"][np.ix_(measured, keep)]
     plant = control.c2d(control.ss(a, b, c, np.zeros((c.shape[0], b.shape[1]))), ts,
                         method="zoh")
-    plant = control.series(delay_system(b.shape[1], int(lin["computation_delay"]), ts), plant,
-                           delay_system(c.shape[0], measurement_delay, ts))
+    plant = control.series(delay_system(b.shape[1], model.computation_delay, ts), plant,
+                           delay_system(c.shape[0], model.measurement_delay, ts))
     controller = control.ss(ctrl["Ac"], ctrl["Bc"], ctrl["Cc"], ctrl["Dc"], ts)
     return plant, controller, [str(u) for u in ctrl["output_names"]]
 

@@ -18,6 +18,7 @@ closed loop's poles, which the run's controller.json (`flown`) must match.
 import json
 import sys
 from pathlib import Path
+from types import SimpleNamespace
 
 import control
 import numpy as np
@@ -47,24 +48,37 @@ def delay_system(channels, samples, ts):
     return system
 
 
-def main(folder):
+def read_linear(folder):
+    """FOLDER/linear.npz with its names, Ts, the states the loops act on
+    (the orbit, r_s and v_s, left out) and the delays, which must be one
+    for every measurement."""
     lin = np.load(Path(folder) / "linear.npz")
     states = list(lin["state_names"])
-    inputs = list(lin["input_names"])
-    outputs = list(lin["output_names"])
-    ts = float(lin["Ts"])
-    keep = [i for i, s in enumerate(states) if not s.startswith(("r_s_", "v_s_"))]
+    delays = set(int(v) for v in lin["output_delay"])
+    if len(delays) != 1:
+        raise SystemExit("this script delays every measurement alike")
+    (measurement_delay,) = delays
+    return SimpleNamespace(
+        lin=lin,
+        inputs=list(lin["input_names"]),
+        outputs=list(lin["output_names"]),
+        ts=float(lin["Ts"]),
+        keep=[i for i, s in enumerate(states) if not s.startswith(("r_s_", "v_s_"))],
+        measurement_delay=measurement_delay,
+        computation_delay=int(lin["computation_delay"]),
+    )
+
+
+def main(folder):
+    model = read_linear(folder)
+    lin, inputs, outputs, ts, keep = model.lin, model.inputs, model.outputs, model.ts, model.keep
+    measurement_delay, computation_delay = model.measurement_delay, model.computation_delay
     # Every input but TM1's electrostatic force: TM1 flies free.
     loop_inputs = [j for j, u in enumerate(inputs) if not u.startswith("F_E1_")]
     a = lin["A"][np.ix_(keep, keep)]
     b = lin["B"][np.ix_(keep, loop_inputs)]
     c = lin["C"][:, keep]
     d = np.zeros((c.shape[0], b.shape[1]))
-    delays = set(int(v) for v in lin["output_delay"])
-    if len(delays) != 1:
-        raise SystemExit("this script delays every measurement alike")
-    (measurement_delay,) = delays
-    computation_delay = int(lin["computation_delay"])
 
     # Inputs scaled to accelerations (u = S u', S = 1/|B column| ~ the mass
     # or inertia): the Riccati equations are then well conditioned.

@@ -2,6 +2,7 @@
 //! `[design]`, `[requirement]`) is refused by `dfacs scenario --check` with
 //! exit status 2 and the field named, before any run.
 
+use std::path::Path;
 use std::process::Command;
 
 mod common;
@@ -103,6 +104,19 @@ const CASES: &[(&str, &str, &str)] = &[
     ),
 ];
 
+/// `dfacs scenario --check` on `path`: refused with exit status 2; its
+/// stderr. `case` says which in a failure.
+fn refused(path: &Path, case: &str) -> String {
+    let out = Command::new(DFACS)
+        .args(["scenario", "--check"])
+        .arg(path)
+        .output()
+        .expect("runs");
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert_eq!(out.status.code(), Some(2), "{case}: {stderr}");
+    stderr
+}
+
 /// The closed-loop tables without a `[controller]` are refused, named.
 #[test]
 fn loop_tables_without_a_controller_are_refused() {
@@ -118,13 +132,7 @@ fn loop_tables_without_a_controller_are_refused() {
     {
         let path = dir.path().join(format!("s{k}.toml"));
         std::fs::write(&path, format!("{default}\n{table}")).expect("writes");
-        let out = Command::new(DFACS)
-            .args(["scenario", "--check"])
-            .arg(&path)
-            .output()
-            .expect("runs");
-        let stderr = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "{stderr}");
+        let stderr = refused(&path, field);
         assert!(stderr.contains(&format!(": {field}: ")), "{field}: {stderr}");
     }
 }
@@ -139,13 +147,7 @@ fn every_bad_value_is_refused_with_its_field() {
         );
         let path = dir.path().join(format!("case{k}.toml"));
         std::fs::write(&path, SHIPPED.replacen(from, to, 1)).expect("writes");
-        let out = Command::new(DFACS)
-            .args(["scenario", "--check"])
-            .arg(&path)
-            .output()
-            .expect("runs");
-        let stderr = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "case {k} ({to}): {stderr}");
+        let stderr = refused(&path, &format!("case {k} ({to})"));
         assert!(
             stderr.contains(field),
             "case {k} ({to}) names {field}: {stderr}"
@@ -167,13 +169,7 @@ fn a_bad_controller_file_is_refused_with_its_variable() {
     );
     let path = dir.path().join("s.toml");
     std::fs::write(&path, text).expect("writes");
-    let out = Command::new(DFACS)
-        .args(["scenario", "--check"])
-        .arg(&path)
-        .output()
-        .expect("runs");
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    let stderr = refused(&path, "controller.file");
     assert!(stderr.contains("controller.file: Bc"), "{stderr}");
 }
 
