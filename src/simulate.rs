@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use dfacs_analysis::closed_loop::{analyse, budget_report, excursions};
-use dfacs_analysis::control::noise_budget::NoiseLoop;
+use dfacs_analysis::control::noise_budget::{NoiseLoop, residual_row};
 use dfacs_core::Kind;
 use dfacs_core::residual::ResidualLog;
 use dfacs_core::simulate::{
@@ -23,7 +23,8 @@ use dfacs_io::loop_spec::{Judged, RequirementSpec};
 use dfacs_io::output::{self, FileNote, RunFolder, RunRecord, Status, Table, Work, run_warnings};
 use dfacs_io::plots;
 use dfacs_io::scenario::{
-    DisturbanceSpec, FlownLoop, Law, MAX_SCENARIO_BYTES, Resolved, Scenario, TAIJI_DEFAULT_TOML,
+    DisturbanceSpec, FlownLoop, Law, MAX_SCENARIO_BYTES, NoiseSpec, Resolved, Scenario,
+    TAIJI_DEFAULT_TOML,
 };
 
 use crate::failure::Failure;
@@ -370,7 +371,7 @@ fn write_budget(
     let (asd_u, asd_w) = resolved
         .noise
         .as_ref()
-        .map_or(([0.0; NU], [0.0; NW]), |n| (n.u.flat(), n.w.flat()));
+        .map_or(([0.0; NU], [0.0; NW]), NoiseSpec::asd);
     let noise_loop = match NoiseLoop::new(
         &flown.plant,
         &flown.controller,
@@ -393,7 +394,7 @@ fn write_budget(
     let judged_rows: Vec<usize> = judged
         .axes
         .iter()
-        .map(|&(test_mass, axis)| 3 * test_mass.saturating_sub(1) + axis)
+        .map(|&(test_mass, axis)| residual_row(test_mass, axis))
         .collect();
     if plots::wanted(&resolved.plots, "budget") {
         plots::budget::write_plot(

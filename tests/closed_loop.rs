@@ -222,13 +222,13 @@ fn budget_of(
     flown: &FlownLoop,
     saturated: &[f64],
 ) -> BudgetReport {
-    let noise = resolved.noise.as_ref().expect("noise");
+    let (asd_u, asd_w) = resolved.noise.as_ref().expect("noise").asd();
     let noise_loop = NoiseLoop::new(
         &flown.plant,
         &flown.controller,
         &flown.spec.sensors,
-        &noise.u.flat(),
-        &noise.w.flat(),
+        &asd_u,
+        &asd_w,
         &resolved.params,
     )
     .expect("a time-invariant loop");

@@ -55,14 +55,16 @@ impl ResidualLog {
             params,
         );
         self.t.push(sample.t);
-        for ((total, coupling), tm) in self
+        let residual = l.residual_acceleration(params.m_m);
+        for (i, ((total, coupling), tm)) in self
             .total
             .iter_mut()
             .zip(&mut self.coupling)
             .zip(&l.assemblies)
+            .enumerate()
         {
             for axis in 0..3 {
-                total[axis].push(tm.f_m[axis] / params.m_m);
+                total[axis].push(residual[3 * i + axis]);
                 coupling[axis].push(tm.f_i[axis] / params.m_m);
             }
         }

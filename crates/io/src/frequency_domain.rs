@@ -209,20 +209,6 @@ struct BudgetFile<'a> {
     outputs: Vec<OutputBudget<'a>>,
 }
 
-/// Each source's integral over `band` (trapezoids on the grid).
-fn band_integrals(frequency: &[f64], psd: &[Vec<f64>], band: (f64, f64)) -> Vec<f64> {
-    psd.iter()
-        .map(|curve| {
-            frequency
-                .windows(2)
-                .zip(curve.windows(2))
-                .filter(|(f, _)| f[0] >= band.0 && f[1] <= band.1)
-                .map(|(f, p)| 0.5 * (p[0] + p[1]) * (f[1] - f[0]))
-                .sum()
-        })
-        .collect()
-}
-
 /// Writes `budget.json`: per residual, each source's share over the band
 /// and the run's agreement with the budget.
 pub fn write_budget_json(path: &Path, report: &BudgetReport) -> io::Result<()> {
@@ -232,7 +218,7 @@ pub fn write_budget_json(path: &Path, report: &BudgetReport) -> io::Result<()> {
         .iter()
         .enumerate()
         .map(|(r, output)| {
-            let integrals = band_integrals(&b.frequency, &b.psd[r], report.band);
+            let integrals = b.band_power(r, report.band);
             let total: f64 = integrals.iter().sum();
             let mut shares: Vec<Share<'_>> = b
                 .sources

@@ -409,6 +409,13 @@ pub struct NoiseSpec {
     pub w: NamedBlocks<DisturbanceBlocks>,
 }
 
+impl NoiseSpec {
+    /// The one-sided ASD on each entry of u and of w, zero where none.
+    pub fn asd(&self) -> ([f64; NU], [f64; NW]) {
+        (self.u.flat(), self.w.flat())
+    }
+}
+
 /// `[[disturbance]]`, by `type`.
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(tag = "type", rename_all = "lowercase", deny_unknown_fields)]
@@ -904,7 +911,7 @@ impl Scenario {
                             .to_owned(),
                     ));
                 };
-                let (asd_u, asd_w): ([f64; NU], [f64; NW]) = (n.u.flat(), n.w.flat());
+                let (asd_u, asd_w) = n.asd();
                 for (field, values) in [("noise.u", &asd_u[..]), ("noise.w", &asd_w[..])] {
                     if let Some(k) = values.iter().position(|v| !(*v >= 0.0 && v.is_finite())) {
                         return Err(bad(

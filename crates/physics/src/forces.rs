@@ -45,6 +45,19 @@ pub struct AssemblyLoads<T: Real> {
     pub tau_oa: T,
 }
 
+/// Rows of the residual acceleration: each test mass's three ORF axes.
+pub const RESIDUALS: usize = 3 * ASSEMBLIES;
+
+impl<T: Real> Loads<T> {
+    /// The residual acceleration `F_M / m_M` of each test mass along its
+    /// ORF axes, row `3 i + axis` for assembly i + 1: the quantity a
+    /// drag-free requirement bounds.
+    pub fn residual_acceleration(&self, m_m: f64) -> [T; RESIDUALS] {
+        let mass = T::from_f64(m_m);
+        core::array::from_fn(|r| self.assemblies[r / 3].f_m[r % 3] / mass)
+    }
+}
+
 /// The loads at state `x` with inputs `u`, `w`.
 pub fn loads<T: Real>(
     x: &State<T>,

@@ -5,11 +5,11 @@
 use nalgebra::{SMatrix, SVector};
 use num_dual::{DualSVec64, jacobian};
 
-use crate::forces::loads;
+use crate::forces::{RESIDUALS, loads};
 use crate::params::Params;
 use crate::reference::rhs;
 use crate::scalar::Real;
-use crate::state::{ASSEMBLIES, Control, Disturbance, NU, NW, NX, State};
+use crate::state::{Control, Disturbance, NU, NW, NX, State};
 
 /// df/dx, df/du and df/dw as dense matrices.
 #[derive(Clone, Debug, PartialEq)]
@@ -101,29 +101,24 @@ pub fn reference_jacobians(
     }
 }
 
-/// Rows of the residual acceleration: each test mass's three ORF axes.
-pub const RESIDUALS: usize = 3 * ASSEMBLIES;
-
-/// The residual acceleration `F_M / m_M` of each test mass along its ORF
-/// axes (docs/model.md section 5), row `3 i + axis` for assembly i + 1:
-/// the quantity a drag-free requirement bounds.
-pub fn residual_acceleration<T: Real>(
+/// [`crate::forces::Loads::residual_acceleration`] at (x, u, w)
+/// (docs/model.md section 5).
+fn residual_acceleration<T: Real>(
     x: &[T; NX],
     u: &[T; NU],
     w: &[T; NW],
     p: &Params<f64>,
 ) -> [T; RESIDUALS] {
-    let l = loads(
+    loads(
         &State::from_flat(x),
         &Control::from_flat(u),
         &Disturbance::from_flat(w),
         p,
-    );
-    let mass = T::from_f64(p.m_m);
-    core::array::from_fn(|r| l.assemblies[r / 3].f_m[r % 3] / mass)
+    )
+    .residual_acceleration(p.m_m)
 }
 
-/// d(residual)/dx, d/du and d/dw of [`residual_acceleration`].
+/// d(residual)/dx, d/du and d/dw of the residual acceleration.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ResidualJacobians {
     pub x: SMatrix<f64, RESIDUALS, NX>,

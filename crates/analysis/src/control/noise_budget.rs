@@ -20,7 +20,8 @@
 
 use core::fmt;
 
-use dfacs_core::jacobian::{RESIDUALS, residual_jacobians};
+use dfacs_core::forces::RESIDUALS;
+use dfacs_core::jacobian::residual_jacobians;
 use dfacs_core::layout::blocks;
 use dfacs_core::params::Params;
 use dfacs_core::shaped_noise::ShapedNoise;
@@ -120,6 +121,12 @@ pub struct NoiseLoop {
     sources: Vec<Source>,
     /// Per residual, the controller outputs that act on it directly.
     actuators: Vec<Vec<usize>>,
+}
+
+/// The row of test mass `test_mass` (1-based) along ORF axis `axis` (0,
+/// 1, 2) among the residual accelerations.
+pub fn residual_row(test_mass: usize, axis: usize) -> usize {
+    3 * test_mass.saturating_sub(1) + axis
 }
 
 /// Names of the residual accelerations, `TM1 x` ...
@@ -405,6 +412,25 @@ pub struct NoiseBudget {
 }
 
 impl NoiseBudget {
+    /// Each source's PSD of output `r` integrated over `band` [Hz] by
+    /// trapezoids on the grid [(m/s^2)^2]: its share of the band's power
+    /// (empty if there is no output `r`).
+    pub fn band_power(&self, r: usize, band: (f64, f64)) -> Vec<f64> {
+        self.psd.get(r).map_or_else(Vec::new, |sources| {
+            sources
+                .iter()
+                .map(|curve| {
+                    self.frequency
+                        .windows(2)
+                        .zip(curve.windows(2))
+                        .filter(|(f, _)| f[0] >= band.0 && f[1] <= band.1)
+                        .map(|(f, p)| 0.5 * (p[0] + p[1]) * (f[1] - f[0]))
+                        .sum()
+                })
+                .collect()
+        })
+    }
+
     /// Output `r`'s total PSD at each frequency (empty if there is no
     /// output `r`).
     pub fn total(&self, r: usize) -> Vec<f64> {

@@ -133,16 +133,9 @@ impl BudgetFigure<'_> {
                 y_lo
             }
         };
-        let in_band = |curve: &[f64]| -> f64 {
-            b.frequency
-                .iter()
-                .zip(curve)
-                .filter(|(f, _)| (low..=high).contains(*f))
-                .map(|(_, v)| v)
-                .sum()
-        };
-        let mut order: Vec<usize> = (0..b.psd[r].len()).collect();
-        order.sort_by(|&i, &j| in_band(&b.psd[r][j]).total_cmp(&in_band(&b.psd[r][i])));
+        let power = b.band_power(r, report.band);
+        let mut order: Vec<usize> = (0..power.len()).collect();
+        order.sort_by(|&i, &j| power[j].total_cmp(&power[i]));
         let mut below = vec![0.0; b.frequency.len()];
         for &s in &order {
             let layer = &b.psd[r][s];

@@ -163,6 +163,7 @@ impl LoopsFigure<'_> {
                 .map(|(x, v)| (*x, v))
                 .collect()
         };
+        let decibels = |curve: &[Complex<f64>]| points(curve.iter().map(|v| db(*v)).collect());
         let crossovers: Vec<(f64, f64)> = loops
             .iter()
             .filter_map(|&j| self.margins.get(j)?.crossover)
@@ -171,12 +172,7 @@ impl LoopsFigure<'_> {
         let magnitude = loops
             .iter()
             .enumerate()
-            .map(|(k, &j)| {
-                (
-                    points(s.l[j].iter().map(|v| db(*v)).collect()),
-                    styled(k, 2, 1.0),
-                )
-            })
+            .map(|(k, &j)| (decibels(&s.l[j]), styled(k, 2, 1.0)))
             .collect();
         Self::panel(
             &rows[0],
@@ -220,14 +216,8 @@ impl LoopsFigure<'_> {
             .enumerate()
             .flat_map(|(k, &j)| {
                 [
-                    (
-                        points(s.s[j].iter().map(|v| db(*v)).collect()),
-                        styled(k, 2, 1.0),
-                    ),
-                    (
-                        points(s.t[j].iter().map(|v| db(*v)).collect()),
-                        styled(k, 1, 0.55),
-                    ),
+                    (decibels(&s.s[j]), styled(k, 2, 1.0)),
+                    (decibels(&s.t[j]), styled(k, 1, 0.55)),
                 ]
             })
             .collect();
