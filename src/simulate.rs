@@ -8,9 +8,7 @@ use dfacs_analysis::closed_loop::{analyse, budget_report, excursions};
 use dfacs_analysis::control::noise_budget::{NoiseLoop, residual_row};
 use dfacs_core::Kind;
 use dfacs_core::residual::ResidualLog;
-use dfacs_core::simulate::{
-    ControlInput, History, Outcome, Sample, SampledNoise, Simulation, simulate_until,
-};
+use dfacs_core::simulate::{History, Outcome, Sample};
 use dfacs_core::state::{NU, NW, State};
 use dfacs_io::AXES;
 use dfacs_io::closed_loop::{
@@ -23,9 +21,10 @@ use dfacs_io::loop_spec::{Judged, RequirementSpec};
 use dfacs_io::output::{self, FileNote, RunFolder, RunRecord, Status, Table, Work, run_warnings};
 use dfacs_io::plots;
 use dfacs_io::scenario::{
-    DisturbanceSpec, FlownLoop, Law, MAX_SCENARIO_BYTES, NoiseSpec, Resolved, Scenario,
+    DisturbanceSpec, FlownLoop, MAX_SCENARIO_BYTES, NoiseSpec, Resolved, Scenario,
     TAIJI_DEFAULT_TOML,
 };
+use dfacs_io::scenario_run::{FlownRun, ScenarioRun};
 
 use crate::failure::Failure;
 use crate::progress::Progress;
@@ -77,7 +76,7 @@ pub fn scenario(args: &ScenarioArgs) -> Result<(), Failure> {
         .resolve(&origin, folder_of(Some(path)))
         .map_err(|e| Failure::input(e.to_string()))?;
     let period = inputs.law.period();
-    control_input(inputs.law, &resolved, &origin)?;
+    ScenarioRun::new(&resolved, inputs, &origin).map_err(Failure::input)?;
     let rows = dfacs_core::simulate::output_times(resolved.span, resolved.output_interval).len();
     let samples = period.map_or(0.0, |p| (resolved.span / p).floor() + 1.0);
     crate::print(&format!(
@@ -106,17 +105,6 @@ pub(crate) fn folder_of(path: Option<&Path>) -> &Path {
     path.and_then(Path::parent).unwrap_or(Path::new(""))
 }
 
-/// The control input the driver flies, and the loop behind a
-/// `[controller]`; a design or loop that fails is a scenario refused.
-fn control_input(
-    law: Law,
-    resolved: &Resolved,
-    origin: &str,
-) -> Result<(ControlInput, Option<FlownLoop>), Failure> {
-    law.into_control(&resolved.params)
-        .map_err(|e| Failure::input(format!("{origin}: controller: {e}")))
-}
-
 /// `dfacs simulate`: runs the scenario and writes its run folder, then
 /// reports: a closed stdout or stderr loses no file.
 pub fn run(args: &SimulateArgs) -> Result<(), Failure> {
@@ -126,16 +114,12 @@ pub fn run(args: &SimulateArgs) -> Result<(), Failure> {
     let (resolved, inputs) = scenario
         .resolve(&origin, folder_of(args.scenario.as_deref()))
         .map_err(|e| Failure::input(e.to_string()))?;
-    let (control, flown) = control_input(inputs.law, &resolved, &origin)?;
-    // One entry per control sample, bounded by the scenario's limits.
-    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
-    let samples = flown
-        .as_ref()
-        .map_or(0, |f| (resolved.span / f.controller.ts) as usize + 2);
-    let width = flown.as_ref().map_or(0, |f| f.telemetry.width());
+    let ready = ScenarioRun::new(&resolved, inputs, &origin).map_err(Failure::input)?;
+    let samples = ready.samples();
+    let width = ready.flown.as_ref().map_or(0, |f| f.telemetry.width());
     // Checked before the folder is touched.
     let mut per_sample = if args.per_sample {
-        Some(sample_log(&resolved, flown.as_ref(), samples, width)?)
+        Some(sample_log(&resolved, ready.flown.as_ref(), samples, width)?)
     } else {
         None
     };
@@ -145,11 +129,7 @@ pub fn run(args: &SimulateArgs) -> Result<(), Failure> {
         .unwrap_or_else(|| Path::new("runs").join(folder_name(&resolved.name)));
     let folder = RunFolder::create(&dir).map_err(|e| Failure::of(&e))?;
 
-    let mut noise = inputs.noise;
-    let mut residual = ResidualLog::with_capacity(samples);
-    let params = &resolved.params;
     let mut log_sample = |s: &Sample<'_>| {
-        residual.record(s, params);
         if let Some(log) = per_sample.as_mut() {
             log.t.push(s.t);
             log.x.push(*s.x);
@@ -157,20 +137,6 @@ pub fn run(args: &SimulateArgs) -> Result<(), Failure> {
             log.w.push(*s.w);
             log.telemetry.extend_from_slice(s.telemetry);
         }
-    };
-    let sim = Simulation {
-        params: &resolved.params,
-        x0: inputs.x0,
-        span: resolved.span,
-        output_interval: resolved.output_interval,
-        integrator: inputs.integrator,
-        control,
-        disturbances: &inputs.disturbances,
-        noise: noise.as_mut().map(|n| n as &mut dyn SampledNoise),
-        on_sample: flown
-            .is_some()
-            .then_some(&mut log_sample as &mut dyn FnMut(&Sample<'_>)),
-        record_inputs: true,
     };
     let started = Instant::now();
     let bar = Progress::new(&resolved.name, args.quiet);
@@ -182,23 +148,24 @@ pub fn run(args: &SimulateArgs) -> Result<(), Failure> {
             t / span,
         );
     };
-    let outcome = simulate_until(sim, progress, stop);
+    let run = ready.fly(progress, stop, Some(&mut log_sample));
     bar.finish();
     let wall = started.elapsed();
 
+    let outcome = &run.outcome;
     let warnings = run_warnings(&resolved, &outcome.history);
     let status = Status::of(outcome.error.as_ref());
     let files = Files {
         folder: &folder,
         origin: &origin,
         resolved: &resolved,
-        outcome: &outcome,
+        run: &run,
         warnings: &warnings,
         wall,
     };
-    let mut written = files.write(&status, flown.as_ref(), &residual, inputs.judged.as_ref());
+    let mut written = files.write(&status);
     if let (Some(log), Ok(_)) = (&per_sample, &written) {
-        let table = Table::new(log, flown.as_ref().map(|f| &f.telemetry));
+        let table = Table::new(log, run.flown.as_ref().map(|f| &f.telemetry));
         if let Err(e) = table.write_npz(&folder.path("samples.npz")) {
             written = Err(e.into());
         }
@@ -243,7 +210,7 @@ pub fn run(args: &SimulateArgs) -> Result<(), Failure> {
     if !args.quiet {
         crate::print(&format!(
             "{}{closed_loop}",
-            summary(&origin, &resolved, &outcome, &warnings, wall, &dir)
+            summary(&origin, &resolved, outcome, &warnings, wall, &dir)
         ))?;
     }
     if args.fail_on_violation && pass == Some(false) {
@@ -487,7 +454,7 @@ struct Files<'a> {
     folder: &'a RunFolder,
     origin: &'a str,
     resolved: &'a Resolved,
-    outcome: &'a Outcome,
+    run: &'a FlownRun,
     warnings: &'a [String],
     wall: Duration,
 }
@@ -496,31 +463,18 @@ impl Files<'_> {
     /// Writes the history, `run.json` and the figures, and a complete
     /// closed-loop run's files; returns the closed-loop summary lines. An
     /// error names the file.
-    fn write(
-        &self,
-        status: &Status,
-        flown: Option<&FlownLoop>,
-        residual: &ResidualLog,
-        judged: Option<&Judged>,
-    ) -> Result<(String, Option<bool>), Box<dyn std::error::Error>> {
-        self.write_run(status.clone(), flown)?;
+    fn write(&self, status: &Status) -> Result<(String, Option<bool>), Box<dyn std::error::Error>> {
+        let run = self.run;
+        self.write_run(status.clone(), run.flown.as_ref())?;
         // Only a complete run's log makes spectra that can be read as whole.
-        match (status, flown, &self.resolved.requirement, judged) {
-            (Status::Complete, Some(flown), Some(spec), Some(judged)) => {
-                let history = &self.outcome.history;
-                let last_row = history
-                    .telemetry
-                    .chunks_exact(history.telemetry_width.max(1))
-                    .last()
-                    .unwrap_or(&[]);
-                write_closed_loop(
-                    self.folder.dir(),
-                    flown,
-                    (residual, flown.telemetry.saturated_totals(last_row)),
-                    self.resolved,
-                    (spec, judged),
-                )
-            }
+        match (status, &run.flown, &self.resolved.requirement, &run.judged) {
+            (Status::Complete, Some(flown), Some(spec), Some(judged)) => write_closed_loop(
+                self.folder.dir(),
+                flown,
+                (&run.residual, run.saturated()),
+                self.resolved,
+                (spec, judged),
+            ),
             _ => Ok((String::new(), None)),
         }
     }
@@ -530,7 +484,7 @@ impl Files<'_> {
         status: Status,
         flown: Option<&FlownLoop>,
     ) -> Result<(), Box<dyn std::error::Error>> {
-        let (folder, outcome, resolved) = (self.folder, self.outcome, self.resolved);
+        let (folder, outcome, resolved) = (self.folder, &self.run.outcome, self.resolved);
         let history = &outcome.history;
         // The history of a run that stopped early is named so, lest a copy
         // of it pass for a whole run.

@@ -25,10 +25,12 @@ use dfacs_core::inputs::{ConstantDisturbance, Disturbances, ZeroOrderHold};
 use dfacs_core::integrate::{Adaptive, Method};
 use dfacs_core::params::Params;
 use dfacs_core::residual::ResidualLog;
-use dfacs_core::simulate::{ControlInput, Integrator, Sample, SampledNoise, Simulation, simulate};
+use dfacs_core::simulate::{ControlInput, Integrator, Simulation, simulate};
 use dfacs_core::state::{Disturbance, NW, NX};
 use dfacs_io::scenario::{FlownLoop, Resolved, Scenario};
+use dfacs_io::scenario_run::ScenarioRun;
 use nalgebra::{Complex, DMatrix, DVector};
+use std::sync::atomic::AtomicBool;
 
 const SCENARIO: &str = include_str!("../scenarios/taiji-closed-loop.toml");
 
@@ -182,36 +184,13 @@ fn fly_day(toml: &str) -> (Resolved, ResidualLog, FlownLoop, Vec<f64>) {
     let (resolved, inputs) = s
         .resolve("taiji-closed-loop.toml", std::path::Path::new(""))
         .expect("resolves");
-    let (control, flown) = inputs.law.into_control(&resolved.params).expect("flies");
-    let flown = flown.expect("a [controller]");
-    let mut noise = inputs.noise.expect("noise");
-    let mut log = ResidualLog::default();
-    let params = &resolved.params;
-    let mut record = |x: &Sample<'_>| log.record(x, params);
-    let outcome = simulate(
-        Simulation {
-            params: &resolved.params,
-            x0: inputs.x0,
-            span: resolved.span,
-            output_interval: resolved.output_interval,
-            integrator: inputs.integrator,
-            control,
-            disturbances: &inputs.disturbances,
-            noise: Some(&mut noise as &mut dyn SampledNoise),
-            on_sample: Some(&mut record),
-            record_inputs: true,
-        },
-        &mut |_| {},
-    );
-    assert!(outcome.error.is_none(), "{:?}", outcome.error);
-    let h = &outcome.history;
-    let last = h
-        .telemetry
-        .chunks_exact(h.telemetry_width)
-        .last()
-        .expect("rows");
-    let saturated = flown.telemetry.saturated_totals(last).to_vec();
-    (resolved, log, flown, saturated)
+    let run = ScenarioRun::new(&resolved, inputs, "taiji-closed-loop.toml")
+        .expect("flies")
+        .fly(&mut |_| {}, &AtomicBool::new(false), None);
+    assert!(run.outcome.error.is_none(), "{:?}", run.outcome.error);
+    let saturated = run.saturated().to_vec();
+    let flown = run.flown.expect("a [controller]");
+    (resolved, run.residual, flown, saturated)
 }
 
 /// The linear noise budget of a flown day against its nonlinear

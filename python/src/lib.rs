@@ -8,7 +8,7 @@ use dfacs_core::blocks::signal_name as layout_signal_name;
 use dfacs_core::layout::names;
 use dfacs_core::model::Model;
 use dfacs_core::params::Params;
-use dfacs_core::simulate::{History, SampledNoise, Simulation, simulate_until};
+use dfacs_core::simulate::History;
 use dfacs_core::state::{NU, NW, NX, nominal};
 use dfacs_core::{Classified, Kind};
 use dfacs_generated::{NP, rhs_and_jacobians as fused};
@@ -16,6 +16,7 @@ use dfacs_io::output::{RunRecord, Status, Table, Work, run_warnings};
 use dfacs_io::params::{ParamsJson, ParamsOverride};
 use dfacs_io::rhs_json::RequestError;
 use dfacs_io::scenario::{MAX_SCENARIO_BYTES, Scenario};
+use dfacs_io::scenario_run::{FlownRun, ScenarioRun};
 use numpy::{
     IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2,
 };
@@ -377,25 +378,9 @@ fn run_scenario(
     let (resolved, inputs) = scenario
         .resolve(origin, folder)
         .map_err(|e| e.to_string())?;
-    let (control, flown) = inputs
-        .law
-        .into_control(&resolved.params)
-        .map_err(|e| format!("{origin}: controller: {e}"))?;
-    let mut noise = inputs.noise;
-    let sim = Simulation {
-        params: &resolved.params,
-        x0: inputs.x0,
-        span: resolved.span,
-        output_interval: resolved.output_interval,
-        integrator: inputs.integrator,
-        control,
-        disturbances: &inputs.disturbances,
-        noise: noise.as_mut().map(|n| n as &mut dyn SampledNoise),
-        on_sample: None,
-        record_inputs: true,
-    };
+    let ready = ScenarioRun::new(&resolved, inputs, origin)?;
     let started = std::time::Instant::now();
-    let outcome = simulate_until(sim, &mut |_| {}, stop);
+    let FlownRun { outcome, flown, .. } = ready.fly(&mut |_| {}, stop, None);
     let wall = started.elapsed();
     let warnings = run_warnings(&resolved, &outcome.history);
     let status = Status::of(outcome.error.as_ref());
