@@ -3,6 +3,7 @@
 //! comes from [`failure::Failure`].
 #![forbid(unsafe_code)]
 
+mod campaign;
 mod failure;
 mod linearize;
 mod nominal;
@@ -52,6 +53,10 @@ enum Command {
     /// The paper's two-path validation: the relative model (f64) against the
     /// inertial equations in double-double, cases 1-5, with the paper's table 2.
     Validate(validate::ValidateArgs),
+    /// Monte Carlo campaigns: dispersed closed-loop runs of a scenario,
+    /// reproducible from (seed, index), summarised against the requirement.
+    #[command(subcommand)]
+    Campaign(campaign::CampaignCommand),
 }
 
 fn main() -> ExitCode {
@@ -63,6 +68,7 @@ fn main() -> ExitCode {
         Command::Scenario(args) => simulate::scenario(&args),
         Command::Validate(args) => validate::run(&args),
         Command::Linearize(args) => linearize::run(&args),
+        Command::Campaign(command) => campaign::run(&command),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

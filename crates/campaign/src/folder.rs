@@ -1,0 +1,326 @@
+//! A campaign folder: `identity.json` (the campaign and scenario files'
+//! hashes, the runs, the shard), one `runs/NNNNNN.json` per finished run,
+//! written atomically as each run ends, and the summary once every run of
+//! the folder is in. A folder holds one campaign: resuming checks the
+//! identity, so runs of two campaigns never mix; merging checks that the
+//! shards are of one campaign, disjoint and complete.
+
+use std::collections::BTreeMap;
+use std::fs::{self, File};
+use std::io::{self, Write};
+use std::path::{Path, PathBuf};
+
+use dfacs_io::output::{model_hash, write_atomic};
+use serde::{Deserialize, Serialize};
+
+use crate::CampaignError;
+use crate::run::RunRecord;
+use crate::spec::Campaign;
+
+/// The K-th of N disjoint slices of the runs (K 0-based): runs `i` with
+/// `i % N == K`, so that every slice is spread over the whole campaign.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Shard {
+    pub index: u64,
+    pub count: u64,
+}
+
+impl Shard {
+    /// Reads `K/N`, K 0-based.
+    pub fn parse(text: &str) -> Result<Self, String> {
+        let bad = || format!("--shard takes K/N with 0 <= K < N (K 0-based), got `{text}`");
+        let (k, n) = text.split_once('/').ok_or_else(bad)?;
+        let (index, count) = (
+            k.trim().parse().map_err(|_| bad())?,
+            n.trim().parse().map_err(|_| bad())?,
+        );
+        if count == 0 || index >= count {
+            return Err(bad());
+        }
+        Ok(Self { index, count })
+    }
+
+    pub fn holds(&self, run: u64) -> bool {
+        run % self.count == self.index
+    }
+}
+
+/// A dispersion as the summary names it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct DispersionColumns {
+    pub target: String,
+    pub unit: String,
+    pub entries: Vec<String>,
+}
+
+/// What a folder holds: which campaign, and which of its runs.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Identity {
+    pub name: String,
+    pub campaign_sha256: String,
+    pub scenario_sha256: String,
+    pub runs: u64,
+    /// The runs this folder holds: all (null) or a shard's.
+    pub shard: Option<Shard>,
+    /// Only these runs (`--index`), where given.
+    pub only: Option<Vec<u64>>,
+    /// Each dispersion's target, unit and entries (the summary's columns).
+    pub dispersions: Vec<DispersionColumns>,
+    /// The requirement's band [Hz].
+    pub requirement_band_hz: [f64; 2],
+    /// The program and the generated model the runs came from.
+    pub program_version: String,
+    pub model_derive_sha256: String,
+}
+
+impl Identity {
+    pub fn of(campaign: &Campaign, shard: Option<Shard>, only: Option<Vec<u64>>) -> Self {
+        Self {
+            name: campaign.name.clone(),
+            campaign_sha256: campaign.campaign_sha256.clone(),
+            scenario_sha256: campaign.scenario_sha256.clone(),
+            runs: campaign.runs,
+            shard,
+            only,
+            dispersions: campaign
+                .dispersions
+                .iter()
+                .map(|d| DispersionColumns {
+                    target: d.target.clone(),
+                    unit: d.unit.clone(),
+                    entries: d.entries.clone(),
+                })
+                .collect(),
+            requirement_band_hz: campaign.band_hz,
+            program_version: env!("CARGO_PKG_VERSION").to_owned(),
+            model_derive_sha256: model_hash().derive_sha256.to_owned(),
+        }
+    }
+
+    /// The run indices this folder is to hold.
+    pub fn indices(&self) -> impl Iterator<Item = u64> + '_ {
+        (0..self.runs).filter(|i| {
+            self.shard.is_none_or(|s| s.holds(*i))
+                && self.only.as_ref().is_none_or(|only| only.contains(i))
+        })
+    }
+
+    /// That `other` is of the same campaign, program and model.
+    fn same_campaign(&self, other: &Identity) -> bool {
+        let key = |i: &Identity| {
+            (
+                i.campaign_sha256.clone(),
+                i.scenario_sha256.clone(),
+                i.runs,
+                i.program_version.clone(),
+                i.model_derive_sha256.clone(),
+            )
+        };
+        key(self) == key(other)
+    }
+}
+
+const IDENTITY: &str = "identity.json";
+const RUNS: &str = "runs";
+
+/// A campaign folder, locked while it lives.
+pub struct CampaignFolder {
+    dir: PathBuf,
+    pub identity: Identity,
+    _lock: File,
+}
+
+fn at(dir: &Path) -> impl Fn(io::Error) -> CampaignError + '_ {
+    move |e| CampaignError::Io(format!("{}: {e}", dir.display()))
+}
+
+fn write_json(path: &Path, value: &impl Serialize) -> io::Result<()> {
+    write_atomic(path, |out| {
+        serde_json::to_writer_pretty(&mut *out, value).map_err(io::Error::other)?;
+        writeln!(out)
+    })
+}
+
+fn read_json<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<T, CampaignError> {
+    let text = fs::read_to_string(path)
+        .map_err(|e| CampaignError::Io(format!("{}: {e}", path.display())))?;
+    serde_json::from_str(&text)
+        .map_err(|e| CampaignError::Input(format!("{}: {e}", path.display())))
+}
+
+impl CampaignFolder {
+    /// Takes `dir` for `identity`: a new or empty folder, or, with
+    /// `resume`, one holding the same campaign and shard.
+    pub fn open(dir: &Path, identity: Identity, resume: bool) -> Result<Self, CampaignError> {
+        fs::create_dir_all(dir.join(RUNS)).map_err(at(dir))?;
+        let lock = File::open(dir).map_err(at(dir))?;
+        lock.try_lock().map_err(|e| match e {
+            fs::TryLockError::WouldBlock => CampaignError::Input(format!(
+                "{} is in use by another campaign process",
+                dir.display()
+            )),
+            fs::TryLockError::Error(e) => at(dir)(e),
+        })?;
+        let identity_path = dir.join(IDENTITY);
+        if identity_path.exists() {
+            let found: Identity = read_json(&identity_path)?;
+            if !resume {
+                return Err(CampaignError::Input(format!(
+                    "{} already holds campaign `{}`: pass --resume to finish it, or choose \
+                     another folder",
+                    dir.display(),
+                    found.name
+                )));
+            }
+            if !found.same_campaign(&identity)
+                || found.shard != identity.shard
+                || found.only != identity.only
+            {
+                return Err(CampaignError::Input(format!(
+                    "{} holds another campaign or shard (campaign sha256 {}, shard {:?}) than \
+                     this one (sha256 {}, shard {:?}): a folder holds one campaign",
+                    dir.display(),
+                    found.campaign_sha256,
+                    found.shard,
+                    identity.campaign_sha256,
+                    identity.shard
+                )));
+            }
+        } else {
+            let stray = fs::read_dir(dir)
+                .map_err(at(dir))?
+                .filter_map(Result::ok)
+                .map(|e| e.file_name().to_string_lossy().into_owned())
+                .find(|n| n != RUNS);
+            let runs_empty = fs::read_dir(dir.join(RUNS))
+                .map_err(at(dir))?
+                .next()
+                .is_none();
+            if let Some(name) = stray.or((!runs_empty).then(|| format!("{RUNS}/..."))) {
+                return Err(CampaignError::Input(format!(
+                    "{} holds {name} but no campaign: a campaign folder is new or empty",
+                    dir.display()
+                )));
+            }
+            write_json(&identity_path, &identity).map_err(at(dir))?;
+        }
+        Ok(Self {
+            dir: dir.to_path_buf(),
+            identity,
+            _lock: lock,
+        })
+    }
+
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    fn run_path(dir: &Path, index: u64) -> PathBuf {
+        dir.join(RUNS).join(format!("{index:06}.json"))
+    }
+
+    /// Writes a finished run's file.
+    pub fn record(&self, run: &RunRecord) -> Result<(), CampaignError> {
+        write_json(&Self::run_path(&self.dir, run.index), run).map_err(at(&self.dir))
+    }
+
+    /// The runs of this folder not yet finished.
+    pub fn pending(&self) -> Vec<u64> {
+        self.identity
+            .indices()
+            .filter(|i| !Self::run_path(&self.dir, *i).exists())
+            .collect()
+    }
+
+    /// Every finished run, by index; a file that is not one of this
+    /// folder's runs is refused.
+    pub fn finished(&self) -> Result<BTreeMap<u64, RunRecord>, CampaignError> {
+        read_runs(&self.dir, &self.identity)
+    }
+}
+
+fn read_runs(dir: &Path, identity: &Identity) -> Result<BTreeMap<u64, RunRecord>, CampaignError> {
+    let mut runs = BTreeMap::new();
+    for entry in fs::read_dir(dir.join(RUNS)).map_err(at(dir))? {
+        let path = entry.map_err(at(dir))?.path();
+        // A file being written by another process (write_atomic's).
+        if path.extension().is_some_and(|e| e == "partial") {
+            continue;
+        }
+        let run: RunRecord = read_json(&path)?;
+        let expected = CampaignFolder::run_path(dir, run.index);
+        if expected != path
+            || run.index >= identity.runs
+            || !identity.shard.is_none_or(|s| s.holds(run.index))
+        {
+            return Err(CampaignError::Input(format!(
+                "{} is no run of this folder's campaign",
+                path.display()
+            )));
+        }
+        runs.insert(run.index, run);
+    }
+    Ok(runs)
+}
+
+/// Reads shard folders of one campaign into `out` as one whole campaign:
+/// refused where they come from different campaign or scenario files, or
+/// where a run is missing or held twice.
+pub fn merge(inputs: &[PathBuf], out: &Path) -> Result<CampaignFolder, CampaignError> {
+    let mut identity: Option<Identity> = None;
+    let mut runs: BTreeMap<u64, (RunRecord, PathBuf)> = BTreeMap::new();
+    for dir in inputs {
+        let found: Identity = read_json(&dir.join(IDENTITY))?;
+        if let Some(first) = &identity
+            && !first.same_campaign(&found)
+        {
+            return Err(CampaignError::Input(format!(
+                "{} holds another campaign (campaign sha256 {}, scenario sha256 {}) than {} \
+                     (campaign sha256 {}, scenario sha256 {})",
+                dir.display(),
+                found.campaign_sha256,
+                found.scenario_sha256,
+                inputs
+                    .first()
+                    .map_or(String::new(), |d| d.display().to_string()),
+                first.campaign_sha256,
+                first.scenario_sha256
+            )));
+        }
+        for (index, run) in read_runs(dir, &found)? {
+            if let Some((_, other)) = runs.get(&index) {
+                return Err(CampaignError::Input(format!(
+                    "run {index} is in both {} and {}: shards must be disjoint",
+                    other.display(),
+                    dir.display()
+                )));
+            }
+            runs.insert(index, (run, dir.clone()));
+        }
+        identity.get_or_insert(found);
+    }
+    let Some(mut identity) = identity else {
+        return Err(CampaignError::Input("merge: no folders given".to_owned()));
+    };
+    identity.shard = None;
+    identity.only = None;
+    let missing: Vec<u64> = identity
+        .indices()
+        .filter(|i| !runs.contains_key(i))
+        .collect();
+    if let Some(first) = missing.first() {
+        let shown: Vec<String> = missing.iter().take(10).map(u64::to_string).collect();
+        return Err(CampaignError::Input(format!(
+            "{} of {} runs are missing (from run {first}: {}{}): merge every shard, each finished",
+            missing.len(),
+            identity.runs,
+            shown.join(", "),
+            if missing.len() > 10 { ", ..." } else { "" }
+        )));
+    }
+    let folder = CampaignFolder::open(out, identity, false)?;
+    for (run, _) in runs.values() {
+        folder.record(run)?;
+    }
+    Ok(folder)
+}

@@ -1,0 +1,498 @@
+//! The campaign file (TOML): a base scenario, the number of runs, the
+//! campaign seed and the dispersions, each checked before any run against
+//! what it disperses (its unit, its size and the parameter's
+//! admissibility rule).
+
+use std::path::{Path, PathBuf};
+
+use dfacs_core::blocks::{self, Block, Kind};
+use dfacs_core::params::{DECLARED, Rule};
+use dfacs_io::input::read_text;
+use dfacs_io::params::ParamsJson;
+use dfacs_io::scenario::{MAX_SCENARIO_BYTES, Scenario};
+use serde::Deserialize;
+use serde_json::Value;
+use sha2::{Digest, Sha256};
+
+use crate::CampaignError;
+use crate::target::{Path as TargetPath, Segment};
+
+/// Most runs a campaign may ask for.
+pub const MAX_RUNS: u64 = 1_000_000;
+
+/// Most dispersions a campaign may hold.
+pub const MAX_DISPERSIONS: usize = 256;
+
+/// Most entries a `list` dispersion may hold.
+pub const MAX_LIST: usize = 100_000;
+
+/// The campaign file as read.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CampaignFile {
+    name: String,
+    /// The base scenario, found from the campaign file's folder.
+    scenario: PathBuf,
+    runs: u64,
+    seed: u64,
+    /// Replaces the scenario's span [s] (a shorter flight per run).
+    span: Option<f64>,
+    /// What the LQG is designed on: `nominal` (the base scenario's
+    /// parameters, the default) or `dispersed` (each run's truth).
+    #[serde(default)]
+    design: DesignModel,
+    #[serde(default, rename = "dispersion")]
+    dispersions: Vec<DispersionFile>,
+}
+
+/// What a run's LQG is designed on.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum DesignModel {
+    /// The base scenario's parameters: the controller a mission flies,
+    /// designed once on the nominal model, against each dispersed truth.
+    #[default]
+    Nominal,
+    /// Each run's dispersed parameters (perfect knowledge).
+    Dispersed,
+}
+
+/// A scalar or one value per entry.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(untagged)]
+enum PerEntry {
+    One(f64),
+    Each(Vec<f64>),
+}
+
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct DispersionFile {
+    target: String,
+    distribution: String,
+    unit: Option<String>,
+    mean: Option<PerEntry>,
+    sigma: Option<PerEntry>,
+    median: Option<PerEntry>,
+    sigma_log: Option<f64>,
+    low: Option<PerEntry>,
+    high: Option<PerEntry>,
+    truncate: Option<[f64; 2]>,
+    values: Option<Vec<PerEntry>>,
+}
+
+/// How a dispersed value is drawn; every vector has one value per entry
+/// of the target.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Distribution {
+    /// `mean + sigma N(0, 1)` per entry, redrawn until inside `truncate`.
+    Normal {
+        mean: Vec<f64>,
+        sigma: Vec<f64>,
+        truncate: Option<[f64; 2]>,
+    },
+    /// `median exp(sigma_log N(0, 1))` per entry: keeps the median's sign.
+    LogNormal { median: Vec<f64>, sigma_log: f64 },
+    /// Uniform on `[low, high)` per entry.
+    Uniform { low: Vec<f64>, high: Vec<f64> },
+    /// Run `i` takes `values[i % len]`: a sweep, evenly covered.
+    List { values: Vec<Vec<f64>> },
+    /// A fresh seed per run, uniform on `[0, 2^53)` (exact in every JSON
+    /// reader and in TOML's integers).
+    Seed,
+}
+
+/// One dispersion, checked.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Dispersion {
+    /// As written: `params.m_M`, `params.assemblies[1].k_p`,
+    /// `initial.r_M1`, `noise.seed`, `sensor[2].seed`.
+    pub target: String,
+    pub path: TargetPath,
+    /// The unit of its entries (empty for a seed).
+    pub unit: String,
+    /// Its entries' names, for the summary's columns (`params.b_S[0]`).
+    pub entries: Vec<String>,
+    pub distribution: Distribution,
+}
+
+/// A campaign ready to run: its base scenario as a JSON document, which
+/// each run's dispersed values are written into.
+#[derive(Clone, Debug)]
+pub struct Campaign {
+    pub name: String,
+    pub origin: String,
+    pub runs: u64,
+    pub seed: u64,
+    pub design: DesignModel,
+    pub dispersions: Vec<Dispersion>,
+    /// SHA-256 of the campaign file's and of the scenario file's bytes,
+    /// hex: what identifies its folders.
+    pub campaign_sha256: String,
+    pub scenario_sha256: String,
+    /// The base scenario's path and the folder its own paths are found from.
+    pub scenario_origin: String,
+    pub scenario_folder: PathBuf,
+    /// The base scenario, span replaced, as a JSON document.
+    pub base: Value,
+    /// The base's parameters, complete, as `[params]` writes them.
+    pub base_params: Value,
+    /// The requirement's band [Hz].
+    pub band_hz: [f64; 2],
+}
+
+fn sha256_hex(bytes: &[u8]) -> String {
+    Sha256::digest(bytes)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
+}
+
+impl Campaign {
+    /// Reads and checks the campaign file at `path` and its scenario.
+    pub fn load(path: &Path) -> Result<Self, CampaignError> {
+        let origin = path.display().to_string();
+        let text = read_file(path)?;
+        let file: CampaignFile = toml::from_str(&text)
+            .map_err(|e| CampaignError::Input(format!("{origin}: {}", e.message().trim_end())))?;
+        let bad = |field: &str, m: String| CampaignError::Input(format!("{origin}: {field}: {m}"));
+        if file.runs == 0 || file.runs > MAX_RUNS {
+            return Err(bad(
+                "runs",
+                format!("must be 1 to {MAX_RUNS}, got {}", file.runs),
+            ));
+        }
+        if file.dispersions.len() > MAX_DISPERSIONS {
+            return Err(bad(
+                "dispersion",
+                format!(
+                    "{} tables, more than the {MAX_DISPERSIONS} a campaign may hold",
+                    file.dispersions.len()
+                ),
+            ));
+        }
+        let folder = path.parent().unwrap_or(Path::new(""));
+        let scenario_path = folder.join(&file.scenario);
+        let scenario_origin = scenario_path.display().to_string();
+        let scenario_text = read_file(&scenario_path)?;
+        let scenario = Scenario::parse(&scenario_text, &scenario_origin)
+            .map_err(|e| CampaignError::Input(e.to_string()))?;
+        let scenario_folder = scenario_path
+            .parent()
+            .unwrap_or(Path::new(""))
+            .to_path_buf();
+        let mut base: Value = toml::from_str::<toml::Table>(&scenario_text)
+            .map_err(|e| CampaignError::Input(format!("{scenario_origin}: {e}")))
+            .and_then(|t| {
+                serde_json::to_value(t).map_err(|e| CampaignError::Input(e.to_string()))
+            })?;
+        if let (Some(span), Some(doc)) = (file.span, base.as_object_mut()) {
+            doc.insert("span".to_owned(), Value::from(span));
+        }
+        // The base as a run sees it: checked whole before any run.
+        let base_scenario = Scenario::from_json(&base.to_string(), &scenario_origin)
+            .map_err(|e| CampaignError::Input(e.to_string()))?;
+        let (resolved, _) = base_scenario
+            .resolve(&scenario_origin, &scenario_folder)
+            .map_err(|e| CampaignError::Input(e.to_string()))?;
+        let (Some(_), Some(requirement)) = (&scenario.controller, &resolved.requirement) else {
+            return Err(bad(
+                "scenario",
+                format!(
+                    "{scenario_origin} has no [controller] and [requirement]: a campaign judges \
+                     closed-loop runs"
+                ),
+            ));
+        };
+        let band_hz = requirement.band;
+        let base_params = serde_json::to_value(ParamsJson(&resolved.params))
+            .map_err(|e| CampaignError::Input(e.to_string()))?;
+        let mut dispersions: Vec<Dispersion> = Vec::with_capacity(file.dispersions.len());
+        for (k, d) in file.dispersions.iter().enumerate() {
+            let field = format!("dispersion[{k}] ({})", d.target);
+            let checked = Dispersion::check(d, &base, &base_params).map_err(|m| bad(&field, m))?;
+            if dispersions.iter().any(|o| o.target == checked.target) {
+                return Err(bad(
+                    &field,
+                    "disperses a target already dispersed".to_owned(),
+                ));
+            }
+            dispersions.push(checked);
+        }
+        let campaign = Self {
+            name: file.name,
+            origin: origin.clone(),
+            runs: file.runs,
+            seed: file.seed,
+            design: file.design,
+            dispersions,
+            campaign_sha256: sha256_hex(text.as_bytes()),
+            scenario_sha256: sha256_hex(scenario_text.as_bytes()),
+            scenario_origin,
+            scenario_folder,
+            base,
+            base_params,
+            band_hz,
+        };
+        // Run 0 resolved: a target the scenario cannot take (a seed of a
+        // table it lacks) is refused before any run.
+        let (_, doc) = campaign.scenario(0).map_err(|m| bad("dispersion", m))?;
+        Scenario::from_json(&doc.to_string(), &campaign.scenario_origin)
+            .and_then(|s| s.resolve(&campaign.scenario_origin, &campaign.scenario_folder))
+            .map_err(|e| bad("dispersion", format!("run 0's scenario is refused: {e}")))?;
+        Ok(campaign)
+    }
+}
+
+fn read_file(path: &Path) -> Result<String, CampaignError> {
+    let origin = path.display().to_string();
+    let file = std::fs::File::open(path)
+        .map_err(|e| CampaignError::Input(format!("cannot read {origin}: {e}")))?;
+    read_text(file, MAX_SCENARIO_BYTES, &origin).map_err(|e| CampaignError::Input(e.to_string()))
+}
+
+/// What a target disperses.
+enum Target {
+    Param(&'static Block, Rule),
+    Initial { len: usize, unit: &'static str },
+    Seed,
+}
+
+/// The parameter block a `params.` path names.
+fn param_block(path: &TargetPath) -> Option<&'static Block> {
+    match path.0.as_slice() {
+        [_, Segment::Key(name)] => blocks::P
+            .iter()
+            .find(|b| b.member.is_none() && b.name == name),
+        [_, Segment::Index(group, instance), Segment::Key(key)] => blocks::P.iter().find(|b| {
+            b.member
+                .is_some_and(|m| m.group == group && m.key == key && m.instance == instance + 1)
+        }),
+        _ => None,
+    }
+}
+
+/// What `[initial]` entry a name sets: a block of x added to, or a
+/// quaternion's rotation vector (`dth_s`, `dtheta_s`) [rad].
+fn initial_entry(name: &str) -> Option<(usize, &'static str)> {
+    blocks::X.iter().find_map(|b| match (b.kind, b.angles) {
+        (Kind::Quaternion, Some(angles)) => {
+            let long = angles.replacen("dth_", "dtheta_", 1);
+            (name == angles || name == long).then_some((3, "rad"))
+        }
+        _ => (name == b.name).then_some((b.len, b.unit)),
+    })
+}
+
+fn classify(path: &TargetPath) -> Result<Target, String> {
+    match path.0.first() {
+        Some(Segment::Key(k)) if k == "params" => {
+            let block = param_block(path).ok_or_else(|| {
+                "names no parameter block (a plain block `params.m_S`, or a group member \
+                 `params.assemblies[0].k_p`, 0-based)"
+                    .to_owned()
+            })?;
+            if block.kind == Kind::Matrix3 || block.kind == Kind::Quaternion {
+                return Err(format!(
+                    "`{}` is a {:?}: only scalar and vector parameters are dispersed",
+                    block.name, block.kind
+                ));
+            }
+            let rule = blocks::P
+                .iter()
+                .position(|b| std::ptr::eq(b, block))
+                .and_then(|i| DECLARED.iter().find(|d| d.block == i))
+                .map_or(Rule::Finite, |d| d.rule);
+            Ok(Target::Param(block, rule))
+        }
+        Some(Segment::Key(k)) if k == "initial" => match path.0.as_slice() {
+            [_, Segment::Key(name)] => {
+                let (len, unit) = initial_entry(name).ok_or_else(|| {
+                    format!("`{name}` is no [initial] entry (a block of x or a rotation vector)")
+                })?;
+                Ok(Target::Initial { len, unit })
+            }
+            _ => Err("an [initial] target is `initial.NAME`".to_owned()),
+        },
+        _ if path.0.last() == Some(&Segment::Key("seed".to_owned())) => Ok(Target::Seed),
+        _ => Err(
+            "a dispersion targets `params.*`, `initial.*` or a `seed` (`noise.seed`, \
+             `sensor[2].seed`)"
+                .to_owned(),
+        ),
+    }
+}
+
+fn per_entry(v: &PerEntry, len: usize, what: &str) -> Result<Vec<f64>, String> {
+    let out = match v {
+        PerEntry::One(x) => vec![*x; len],
+        PerEntry::Each(xs) if xs.len() == len => xs.clone(),
+        PerEntry::Each(xs) => {
+            return Err(format!(
+                "`{what}` has {} values for a target of {len}",
+                xs.len()
+            ));
+        }
+    };
+    if out.iter().any(|x| !x.is_finite()) {
+        return Err(format!("`{what}` must be finite"));
+    }
+    Ok(out)
+}
+
+/// The base value at `path` (a parameter's resolved value, an initial
+/// offset's or zero), per entry.
+fn base_value(path: &TargetPath, base: &Value, base_params: &Value, len: usize) -> Vec<f64> {
+    let found = match path.0.first() {
+        Some(Segment::Key(k)) if k == "params" => path.get_from(base_params, 1),
+        _ => path.get_from(base, 0),
+    };
+    match found {
+        Some(Value::Number(n)) => vec![n.as_f64().unwrap_or(f64::NAN)],
+        Some(Value::Array(a)) => a.iter().map(|v| v.as_f64().unwrap_or(f64::NAN)).collect(),
+        _ => vec![0.0; len],
+    }
+}
+
+impl Dispersion {
+    fn check(d: &DispersionFile, base: &Value, base_params: &Value) -> Result<Self, String> {
+        let path = TargetPath::parse(&d.target)?;
+        let target = classify(&path)?;
+        let (len, unit, rule) = match &target {
+            Target::Param(b, rule) => (b.len, b.unit, *rule),
+            Target::Initial { len, unit } => (*len, *unit, Rule::Finite),
+            Target::Seed => (1, "", Rule::Finite),
+        };
+        match (&target, &d.unit) {
+            (Target::Seed, Some(_)) => return Err("a seed has no unit".to_owned()),
+            (Target::Seed, None) => {}
+            (_, None) => return Err(format!("give its `unit` (\"{unit}\")")),
+            (_, Some(u)) if u != unit => {
+                return Err(format!("the unit is \"{unit}\", not \"{u}\""));
+            }
+            _ => {}
+        }
+        let centre = base_value(&path, base, base_params, len);
+        if centre.len() != len {
+            return Err(format!(
+                "the base value has {} entries, not {len}",
+                centre.len()
+            ));
+        }
+        let given = |v: &Option<PerEntry>, what: &str| {
+            v.as_ref().map(|v| per_entry(v, len, what)).transpose()
+        };
+        let need = |v: Option<Vec<f64>>, what: &str| {
+            v.ok_or_else(|| format!("a {} dispersion needs `{what}`", d.distribution))
+        };
+        let distribution = match (d.distribution.as_str(), &target) {
+            ("seed", Target::Seed) => Distribution::Seed,
+            ("seed", _) => return Err("`seed` disperses a `seed` target only".to_owned()),
+            (_, Target::Seed) => {
+                return Err("a seed target takes distribution = \"seed\"".to_owned());
+            }
+            ("normal", _) => {
+                let sigma = need(given(&d.sigma, "sigma")?, "sigma")?;
+                if sigma.iter().any(|s| *s < 0.0) {
+                    return Err("`sigma` must be at least zero".to_owned());
+                }
+                let mean = given(&d.mean, "mean")?.unwrap_or(centre);
+                if let Some([low, high]) = d.truncate
+                    && (low.partial_cmp(&high) != Some(std::cmp::Ordering::Less)
+                        || !mean.iter().all(|m| (low..=high).contains(m)))
+                {
+                    return Err(format!(
+                        "`truncate` = [{low}, {high}] must be increasing and hold the mean"
+                    ));
+                }
+                Distribution::Normal {
+                    mean,
+                    sigma,
+                    truncate: d.truncate,
+                }
+            }
+            ("lognormal", _) => {
+                let median = given(&d.median, "median")?.unwrap_or(centre);
+                let sigma_log = d
+                    .sigma_log
+                    .filter(|s| s.is_finite() && *s >= 0.0)
+                    .ok_or("a lognormal dispersion needs `sigma_log` >= 0 (of ln)")?;
+                if median.contains(&0.0) {
+                    return Err("a lognormal's median must not be zero".to_owned());
+                }
+                Distribution::LogNormal { median, sigma_log }
+            }
+            ("uniform", _) => {
+                let low = need(given(&d.low, "low")?, "low")?;
+                let high = need(given(&d.high, "high")?, "high")?;
+                if low.iter().zip(&high).any(|(l, h)| l >= h) {
+                    return Err("`low` must be below `high`".to_owned());
+                }
+                Distribution::Uniform { low, high }
+            }
+            ("list", _) => {
+                let values = d
+                    .values
+                    .as_ref()
+                    .ok_or("a list dispersion needs `values`")?;
+                if values.is_empty() || values.len() > MAX_LIST {
+                    return Err(format!("`values` must hold 1 to {MAX_LIST} values"));
+                }
+                let values = values
+                    .iter()
+                    .map(|v| per_entry(v, len, "values"))
+                    .collect::<Result<Vec<_>, _>>()?;
+                Distribution::List { values }
+            }
+            (other, _) => {
+                return Err(format!(
+                    "unknown distribution \"{other}\" (normal, lognormal, uniform, list, seed)"
+                ));
+            }
+        };
+        admissible(&distribution, rule)?;
+        let entries = if len == 1 {
+            vec![d.target.clone()]
+        } else {
+            (0..len).map(|i| format!("{}[{i}]", d.target)).collect()
+        };
+        Ok(Self {
+            target: d.target.clone(),
+            path,
+            unit: unit.to_owned(),
+            entries,
+            distribution,
+        })
+    }
+}
+
+/// That every value `distribution` can draw keeps the parameter's rule
+/// (`positive`, `nonnegative`): a normal must be truncated inside it, a
+/// lognormal's median and a uniform's interval must lie in it.
+fn admissible(distribution: &Distribution, rule: Rule) -> Result<(), String> {
+    let (inside, what): (fn(f64) -> bool, &str) = match rule {
+        Rule::Positive => (|v| v > 0.0, "positive"),
+        Rule::NonNegative => (|v| v >= 0.0, "at least zero"),
+        Rule::Finite | Rule::Inertia => return Ok(()),
+    };
+    let ok = match distribution {
+        Distribution::Normal {
+            sigma, truncate, ..
+        } => match truncate {
+            Some([low, _]) => inside(*low) || (rule == Rule::Positive && *low == 0.0),
+            None => sigma.iter().all(|s| *s == 0.0),
+        },
+        Distribution::LogNormal { median, .. } => median.iter().all(|m| inside(*m)),
+        Distribution::Uniform { low, .. } => low.iter().all(|l| inside(*l)),
+        Distribution::List { values } => values.iter().flatten().all(|v| inside(*v)),
+        Distribution::Seed => true,
+    };
+    if ok {
+        Ok(())
+    } else {
+        Err(format!(
+            "the parameter must be {what} (docs/parameters.md): truncate a normal inside that \
+             (`truncate = [low, high]`), or use a lognormal"
+        ))
+    }
+}
