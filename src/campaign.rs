@@ -8,7 +8,6 @@ use std::sync::atomic::Ordering;
 use std::time::Instant;
 
 use dfacs_campaign::execute::{Progress as Done, fly_pending};
-use dfacs_campaign::summary;
 use dfacs_campaign::{Campaign, CampaignFolder, Identity, Shard, merge};
 use dfacs_core::Kind;
 
@@ -147,16 +146,15 @@ fn finish(
     quiet: bool,
     work: Option<(Done, f64, usize)>,
 ) -> Result<(), Failure> {
-    let runs = folder.finished().map_err(|e| Failure::of(&e))?;
-    let brief =
-        summary::write(folder.dir(), &folder.identity, &runs).map_err(|e| Failure::of(&e))?;
+    let brief = folder.summarise().map_err(|e| Failure::of(&e))?;
+    let runs = folder.identity.indices().count();
     if quiet {
         return Ok(());
     }
     let mut out = format!(
         "dfacs campaign: {} ({} runs in {})\n{brief}",
         folder.identity.name,
-        runs.len(),
+        runs,
         folder.dir().display()
     );
     if let Some((done, wall, jobs)) = work {

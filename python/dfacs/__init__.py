@@ -306,9 +306,62 @@ def linearize(params: Optional[Params] = None, t0: float = 0.0, ts: float = 0.1)
     return LinearModel(_dfacs.linearize(_params(params), float(t0), float(ts)))
 
 
+def campaign_run(campaign_file: Union[str, os.PathLike], index: int) -> Dict[str, Any]:
+    """Run `index` of the campaign file, flown in this process: its record
+    as `dfacs campaign run` writes it to runs/NNNNNN.json (dispersed
+    values, metrics or the error)."""
+    return json.loads(_dfacs.campaign_run(os.fspath(campaign_file), int(index)))
+
+
+def _fly_one(campaign_file: str, index: int) -> str:
+    """A Dask task: one run's record as JSON text."""
+    return _dfacs.campaign_run(campaign_file, index)
+
+
+def campaign(
+    campaign_file: Union[str, os.PathLike],
+    output: Union[str, os.PathLike],
+    client: Any = None,
+    resume: bool = False,
+) -> Dict[str, Any]:
+    """Flies a campaign's runs as tasks on a dask.distributed cluster and
+    writes the campaign folder `output` as `dfacs campaign run` does
+    (runs/NNNNNN.json as each run ends, then summary.csv, campaign.json and
+    the figures): the same runs, bit for bit, as the command line's.
+
+    Each task calls this package in its worker (`campaign_run`), so every
+    worker needs the package and the campaign's files at the same path.
+    `client` is a `distributed.Client`; without one, a LocalCluster of one
+    single-threaded worker process per core is started for the call.
+    `resume` finishes a folder this campaign started. Returns
+    campaign.json, parsed."""
+    from distributed import Client, LocalCluster, as_completed
+
+    path = os.path.abspath(os.fspath(campaign_file))
+    out = os.path.abspath(os.fspath(output))
+    pending = _dfacs.campaign_pending(path, out, bool(resume))
+    own = None
+    if client is None:
+        cluster = LocalCluster(n_workers=os.cpu_count() or 1, threads_per_worker=1,
+                               processes=True, dashboard_address=None)
+        own = (cluster, Client(cluster))
+        client = own[1]
+    try:
+        futures = client.map(_fly_one, [path] * len(pending), pending, pure=False)
+        for future in as_completed(futures):
+            _dfacs.campaign_record(path, out, future.result())
+    finally:
+        if own is not None:
+            own[1].close()
+            own[0].close()
+    _dfacs.campaign_summarise(path, out)
+    with open(os.path.join(out, "campaign.json"), encoding="utf-8") as f:
+        return json.load(f)
+
+
 __all__ = [
     "NX", "NU", "NW", "NP", "X_NAMES", "U_NAMES", "W_NAMES", "P_NAMES",
     "Params", "LinearModel", "Run", "Pattern", "JACOBIAN_PATTERNS", "signal_name",
     "nominal_state", "rhs", "jacobians", "jacobian_values",
-    "linearize", "simulate",
+    "linearize", "simulate", "campaign", "campaign_run",
 ]

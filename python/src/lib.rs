@@ -4,6 +4,7 @@
 //! `ValueError` with the messages of the `dfacs` command line.
 
 use dfacs_analysis::control::flight::TelemetryLayout;
+use dfacs_campaign::{Campaign, CampaignFolder, CampaignRun, Identity};
 use dfacs_core::blocks::signal_name as layout_signal_name;
 use dfacs_core::layout::names;
 use dfacs_core::model::Model;
@@ -603,6 +604,64 @@ fn rhs1<'py>(
     Ok(PyArray1::from_slice(py, &xdot))
 }
 
+/// A campaign's run `index`, flown here (the GIL released), as the JSON
+/// text of its record (what `dfacs campaign run` writes to
+/// `runs/NNNNNN.json`); the campaign file at `path` is read and checked
+/// first.
+#[pyfunction]
+fn campaign_run(py: Python<'_>, path: &str, index: u64) -> PyResult<String> {
+    let campaign = Campaign::load(std::path::Path::new(path)).map_err(value_error)?;
+    if index >= campaign.runs {
+        return Err(value_error(format!(
+            "index {index}: the campaign has runs 0 to {}",
+            campaign.runs - 1
+        )));
+    }
+    let stop = AtomicBool::new(false);
+    let run = py
+        .detach(|| campaign.fly(index, &stop))
+        .ok_or_else(|| PyRuntimeError::new_err("the run was interrupted"))?;
+    serde_json::to_string(&run).map_err(value_error)
+}
+
+/// Takes the campaign folder `output` for the campaign at `path` (new or
+/// empty, or with `resume` one it started) and returns the indices of
+/// its runs not yet finished.
+#[pyfunction]
+fn campaign_pending(path: &str, output: &str, resume: bool) -> PyResult<Vec<u64>> {
+    let folder = campaign_folder(path, output, resume)?;
+    Ok(folder.pending())
+}
+
+/// Writes one run's record (`campaign_run`'s text) into `output`.
+#[pyfunction]
+fn campaign_record(path: &str, output: &str, record: &str) -> PyResult<()> {
+    let run: CampaignRun = serde_json::from_str(record).map_err(value_error)?;
+    campaign_folder(path, output, true)?
+        .record(&run)
+        .map_err(value_error)
+}
+
+/// Writes `output`'s summary (every run being in); returns its lines.
+#[pyfunction]
+fn campaign_summarise(path: &str, output: &str) -> PyResult<String> {
+    let folder = campaign_folder(path, output, true)?;
+    if let Some(i) = folder.pending().first() {
+        return Err(value_error(format!("run {i} of {output} is not finished")));
+    }
+    folder.summarise().map_err(value_error)
+}
+
+fn campaign_folder(path: &str, output: &str, resume: bool) -> PyResult<CampaignFolder> {
+    let campaign = Campaign::load(std::path::Path::new(path)).map_err(value_error)?;
+    CampaignFolder::open(
+        std::path::Path::new(output),
+        Identity::of(&campaign, None, None),
+        resume,
+    )
+    .map_err(value_error)
+}
+
 #[pymodule]
 fn _dfacs(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sizes, m)?)?;
@@ -618,5 +677,9 @@ fn _dfacs(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(linearize, m)?)?;
     m.add_function(wrap_pyfunction!(rhs1, m)?)?;
+    m.add_function(wrap_pyfunction!(campaign_run, m)?)?;
+    m.add_function(wrap_pyfunction!(campaign_pending, m)?)?;
+    m.add_function(wrap_pyfunction!(campaign_record, m)?)?;
+    m.add_function(wrap_pyfunction!(campaign_summarise, m)?)?;
     Ok(())
 }

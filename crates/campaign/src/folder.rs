@@ -14,7 +14,7 @@ use dfacs_io::output::{model_hash, write_atomic};
 use serde::{Deserialize, Serialize};
 
 use crate::CampaignError;
-use crate::run::RunRecord;
+use crate::run::CampaignRun;
 use crate::spec::Campaign;
 
 /// The K-th of N disjoint slices of the runs (K 0-based): runs `i` with
@@ -220,7 +220,7 @@ impl CampaignFolder {
     }
 
     /// Writes a finished run's file.
-    pub fn record(&self, run: &RunRecord) -> Result<(), CampaignError> {
+    pub fn record(&self, run: &CampaignRun) -> Result<(), CampaignError> {
         write_json(&Self::run_path(&self.dir, run.index), run).map_err(at(&self.dir))
     }
 
@@ -232,14 +232,19 @@ impl CampaignFolder {
             .collect()
     }
 
+    /// Writes the summary of the runs finished; returns its lines.
+    pub fn summarise(&self) -> Result<String, CampaignError> {
+        crate::summary::write(&self.dir, &self.identity, &self.finished()?)
+    }
+
     /// Every finished run, by index; a file that is not one of this
     /// folder's runs is refused.
-    pub fn finished(&self) -> Result<BTreeMap<u64, RunRecord>, CampaignError> {
+    pub fn finished(&self) -> Result<BTreeMap<u64, CampaignRun>, CampaignError> {
         read_runs(&self.dir, &self.identity)
     }
 }
 
-fn read_runs(dir: &Path, identity: &Identity) -> Result<BTreeMap<u64, RunRecord>, CampaignError> {
+fn read_runs(dir: &Path, identity: &Identity) -> Result<BTreeMap<u64, CampaignRun>, CampaignError> {
     let mut runs = BTreeMap::new();
     for entry in fs::read_dir(dir.join(RUNS)).map_err(at(dir))? {
         let path = entry.map_err(at(dir))?.path();
@@ -247,7 +252,7 @@ fn read_runs(dir: &Path, identity: &Identity) -> Result<BTreeMap<u64, RunRecord>
         if path.extension().is_some_and(|e| e == "partial") {
             continue;
         }
-        let run: RunRecord = read_json(&path)?;
+        let run: CampaignRun = read_json(&path)?;
         let expected = CampaignFolder::run_path(dir, run.index);
         if expected != path
             || run.index >= identity.runs
@@ -268,7 +273,7 @@ fn read_runs(dir: &Path, identity: &Identity) -> Result<BTreeMap<u64, RunRecord>
 /// where a run is missing or held twice.
 pub fn merge(inputs: &[PathBuf], out: &Path) -> Result<CampaignFolder, CampaignError> {
     let mut identity: Option<Identity> = None;
-    let mut runs: BTreeMap<u64, (RunRecord, PathBuf)> = BTreeMap::new();
+    let mut runs: BTreeMap<u64, (CampaignRun, PathBuf)> = BTreeMap::new();
     for dir in inputs {
         let found: Identity = read_json(&dir.join(IDENTITY))?;
         if let Some(first) = &identity

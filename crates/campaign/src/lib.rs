@@ -22,7 +22,7 @@ pub mod summary;
 pub mod target;
 
 pub use folder::{CampaignFolder, Identity, Shard, merge};
-pub use run::{Metrics, RunRecord};
+pub use run::{CampaignRun, Metrics};
 pub use spec::Campaign;
 
 /// Why a campaign cannot go on.

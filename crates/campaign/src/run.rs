@@ -52,7 +52,7 @@ pub struct Metrics {
 
 /// One run as its file `runs/NNNNNN.json` holds it.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct RunRecord {
+pub struct CampaignRun {
     pub index: u64,
     /// Each dispersion's value, in campaign order.
     pub values: Vec<Vec<f64>>,
@@ -62,7 +62,7 @@ pub struct RunRecord {
     pub metrics: Option<Metrics>,
 }
 
-impl RunRecord {
+impl CampaignRun {
     /// A run that did not finish, judged a failure.
     pub fn passes(&self) -> bool {
         self.metrics.as_ref().is_some_and(|m| m.pass)
@@ -71,9 +71,9 @@ impl RunRecord {
 
 impl Campaign {
     /// Run `index`, flown in this thread; `None` where `stop` interrupted it.
-    pub fn fly(&self, index: u64, stop: &AtomicBool) -> Option<RunRecord> {
+    pub fn fly(&self, index: u64, stop: &AtomicBool) -> Option<CampaignRun> {
         let failed = |values: Vec<Vec<f64>>, error: String| {
-            Some(RunRecord {
+            Some(CampaignRun {
                 index,
                 values,
                 error: Some(error),
@@ -108,7 +108,7 @@ impl Campaign {
             Status::Failed(why) => return failed(values, why),
         }
         match metrics(&run, &effort, &resolved.housing.gap) {
-            Ok(metrics) => Some(RunRecord {
+            Ok(metrics) => Some(CampaignRun {
                 index,
                 values,
                 error: None,

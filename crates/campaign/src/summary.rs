@@ -17,7 +17,7 @@ use statrs::distribution::{Beta, ContinuousCDF};
 
 use crate::CampaignError;
 use crate::folder::Identity;
-use crate::run::RunRecord;
+use crate::run::CampaignRun;
 
 /// The confidence of the pass rate's interval.
 pub const CONFIDENCE: f64 = 0.95;
@@ -80,20 +80,22 @@ pub struct Column {
 
 /// The metrics as columns, in the order `summary.csv` gives them, over
 /// `runs` (every run's metrics have one shape: one campaign, one loop).
-pub fn metric_columns(runs: &[&RunRecord]) -> Vec<Column> {
+pub fn metric_columns(runs: &[&CampaignRun]) -> Vec<Column> {
     let Some(shape) = runs.iter().find_map(|r| r.metrics.as_ref()) else {
         return Vec::new();
     };
     let mut columns = Vec::new();
-    let mut push =
-        |name: String, unit: &str, limit: Option<f64>, get: &dyn Fn(&RunRecord) -> Option<f64>| {
-            columns.push(Column {
-                name,
-                unit: unit.to_owned(),
-                limit,
-                values: runs.iter().map(|r| get(r)).collect(),
-            });
-        };
+    let mut push = |name: String,
+                    unit: &str,
+                    limit: Option<f64>,
+                    get: &dyn Fn(&CampaignRun) -> Option<f64>| {
+        columns.push(Column {
+            name,
+            unit: unit.to_owned(),
+            limit,
+            values: runs.iter().map(|r| get(r)).collect(),
+        });
+    };
     for tm in 0..shape.excursion.len() {
         for (axis, axis_name) in AXES.iter().enumerate() {
             push(
@@ -193,10 +195,10 @@ fn num(v: f64) -> String {
 pub fn write(
     dir: &Path,
     identity: &Identity,
-    runs: &BTreeMap<u64, RunRecord>,
+    runs: &BTreeMap<u64, CampaignRun>,
 ) -> Result<String, CampaignError> {
     let io_at = |e: io::Error| CampaignError::Io(format!("{}: {e}", dir.display()));
-    let list: Vec<&RunRecord> = runs.values().collect();
+    let list: Vec<&CampaignRun> = runs.values().collect();
     let columns = metric_columns(&list);
     write_atomic(&dir.join("summary.csv"), |out| {
         let mut header = vec!["run".to_owned(), "pass".to_owned()];

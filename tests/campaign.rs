@@ -1,0 +1,273 @@
+//! `dfacs campaign`: one campaign flown whole, as shards in parallel
+//! processes merged, and one run redone alone from its index give the
+//! same runs bit for bit and the same summary byte for byte; a dispersion
+//! that breaks the requirement shows in the pass rate; what cannot be one
+//! campaign's folder is refused. (The Dask path is checked against the
+//! same runs in python/tests/test_campaign.py, the Slurm array job in
+//! tests/slurm.rs.)
+
+mod common;
+
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use common::{assert_refusal, path};
+
+const DFACS: &str = env!("CARGO_BIN_EXE_dfacs");
+
+/// The shipped one-hour campaign with `runs` runs and the scenario found
+/// from `dir`, written there; and `edit` applied to its text.
+fn campaign_in(dir: &Path, runs: u64, edit: impl Fn(String) -> String) -> PathBuf {
+    let shipped = include_str!("../campaigns/taiji-closed-loop-hour.toml");
+    let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/taiji-closed-loop.toml");
+    let text = shipped
+        .replace("runs = 200", &format!("runs = {runs}"))
+        .replace(
+            "scenario = \"../scenarios/taiji-closed-loop.toml\"",
+            &format!("scenario = {:?}", path(&scenario)),
+        );
+    let file = dir.join("campaign.toml");
+    fs::write(&file, edit(text)).expect("campaign written");
+    file
+}
+
+fn run_ok(args: &[&str]) -> String {
+    let out = Command::new(DFACS).args(args).output().expect("dfacs runs");
+    assert!(
+        out.status.success(),
+        "dfacs {args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+fn refused(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(DFACS).args(args).output().expect("dfacs runs");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+/// Each file of a campaign folder's `runs/` and its two summaries, by name.
+fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut out: Vec<(String, Vec<u8>)> = fs::read_dir(dir.join("runs"))
+        .expect("runs/")
+        .map(|e| {
+            let p = e.expect("entry").path();
+            let name = p.file_name().expect("name").to_string_lossy().into_owned();
+            (format!("runs/{name}"), fs::read(&p).expect("run file"))
+        })
+        .collect();
+    out.sort();
+    for name in ["summary.csv", "campaign.json"] {
+        out.push((name.to_owned(), fs::read(dir.join(name)).expect(name)));
+    }
+    out
+}
+
+#[test]
+fn a_campaign_whole_in_shards_merged_and_one_run_redone_are_the_same_runs() {
+    let tmp = tempfile::tempdir().expect("tmp");
+    let file = campaign_in(tmp.path(), 20, |t| t);
+    let file = path(&file);
+    let whole = tmp.path().join("whole");
+    let report = run_ok(&["campaign", "run", file, "-o", path(&whole), "--jobs", "2"]);
+    assert!(report.contains("of 20 runs pass"), "{report}");
+
+    // Four shards in parallel processes, as a batch system's array runs them.
+    let shards: Vec<PathBuf> = (0..4)
+        .map(|k| tmp.path().join(format!("shard{k}")))
+        .collect();
+    let children: Vec<_> = shards
+        .iter()
+        .enumerate()
+        .map(|(k, dir)| {
+            Command::new(DFACS)
+                .args([
+                    "campaign",
+                    "run",
+                    file,
+                    "-q",
+                    "--jobs",
+                    "1",
+                    "-o",
+                    path(dir),
+                ])
+                .arg(format!("--shard={k}/4"))
+                .spawn()
+                .expect("a shard starts")
+        })
+        .collect();
+    for mut child in children {
+        assert!(child.wait().expect("a shard ends").success());
+    }
+    let merged = tmp.path().join("merged");
+    let mut args = vec!["campaign", "merge", "-q", "-o", path(&merged)];
+    args.extend(shards.iter().map(|s| path(s)));
+    run_ok(&args);
+    let (whole_files, merged_files) = (files(&whole), files(&merged));
+    assert_eq!(whole_files.len(), 22);
+    for ((name, a), (other, b)) in whole_files.iter().zip(&merged_files) {
+        assert_eq!(name, other);
+        assert!(
+            a == b,
+            "{name} differs between the whole campaign and the merged shards"
+        );
+    }
+
+    // The worst run, redone alone from its index.
+    let summary: serde_json::Value =
+        serde_json::from_slice(&fs::read(whole.join("campaign.json")).expect("campaign.json"))
+            .expect("JSON");
+    let worst = summary["worst_runs"][0]["index"]
+        .as_u64()
+        .expect("a worst run");
+    let alone = tmp.path().join("alone");
+    run_ok(&[
+        "campaign",
+        "run",
+        file,
+        "-q",
+        "--index",
+        &worst.to_string(),
+        "-o",
+        path(&alone),
+    ]);
+    let name = format!("runs/{worst:06}.json");
+    assert_eq!(
+        fs::read(alone.join(&name)).expect("the run redone"),
+        fs::read(whole.join(&name)).expect("the run in the campaign")
+    );
+
+    // Merging refuses a missing shard, a shard given twice and another campaign.
+    let missing = refused(&[
+        "campaign",
+        "merge",
+        "-o",
+        path(&tmp.path().join("m1")),
+        path(&shards[0]),
+    ]);
+    assert_refusal(
+        missing,
+        2,
+        "runs are missing (from run 1",
+        "a missing shard",
+    );
+    let twice = refused(&[
+        "campaign",
+        "merge",
+        "-o",
+        path(&tmp.path().join("m2")),
+        path(&shards[0]),
+        path(&shards[0]),
+    ]);
+    assert_refusal(twice, 2, "shards must be disjoint", "a shard twice");
+    let other_dir = tempfile::tempdir().expect("tmp");
+    let other = campaign_in(other_dir.path(), 20, |t| {
+        t.replace("seed = 20261217", "seed = 1")
+    });
+    let resumed = refused(&[
+        "campaign",
+        "run",
+        path(&other),
+        "--resume",
+        "-o",
+        path(&whole),
+    ]);
+    assert_refusal(
+        resumed,
+        2,
+        "holds another campaign or shard",
+        "another campaign's folder",
+    );
+    let again = refused(&["campaign", "run", file, "-o", path(&whole)]);
+    assert_refusal(
+        again,
+        2,
+        "pass --resume",
+        "a finished folder without --resume",
+    );
+}
+
+#[test]
+fn light_test_masses_break_the_requirement_and_show_in_the_pass_rate() {
+    // The test-mass force noise is fixed in newtons (at the requirement's
+    // level for the nominal 1.96 kg): a lighter test mass accelerates more.
+    let tmp = tempfile::tempdir().expect("tmp");
+    let file = campaign_in(tmp.path(), 20, |t| {
+        let start = t
+            .find("[[dispersion]]\ntarget = \"params.m_M\"")
+            .expect("m_M");
+        let end = t
+            .find("[[dispersion]]\ntarget = \"params.m_S\"")
+            .expect("m_S");
+        format!(
+            "{}[[dispersion]]\ntarget = \"params.m_M\"\nunit = \"kg\"\ndistribution = \
+             \"uniform\"\nlow = 0.5\nhigh = 1.96\n\n{}",
+            &t[..start],
+            &t[end..]
+        )
+    });
+    let out = tmp.path().join("light");
+    run_ok(&["campaign", "run", path(&file), "-q", "-o", path(&out)]);
+    let summary: serde_json::Value =
+        serde_json::from_slice(&fs::read(out.join("campaign.json")).expect("campaign.json"))
+            .expect("JSON");
+    let rate = &summary["pass_rate"];
+    let passed = rate["passed"].as_u64().expect("passed");
+    assert!(0 < passed && passed < 20, "{rate}");
+    // Each run's verdict against its mass: the lightest fail, the heaviest pass.
+    let csv = fs::read_to_string(out.join("summary.csv")).expect("summary.csv");
+    let mut rows: Vec<(f64, bool)> = csv
+        .lines()
+        .skip(1)
+        .map(|line| {
+            let cells: Vec<&str> = line.split(',').collect();
+            (cells[2].parse().expect("m_M"), cells[1] == "true")
+        })
+        .collect();
+    rows.sort_by(|a, b| a.0.total_cmp(&b.0));
+    assert_eq!(rows.iter().filter(|r| r.1).count() as u64, passed);
+    assert!(!rows[0].1 && rows[19].1, "{rows:?}");
+    let (low, high) = (
+        rate["interval"][0].as_f64().expect("low"),
+        rate["interval"][1].as_f64().expect("high"),
+    );
+    let share = passed as f64 / 20.0;
+    assert!(low < share && share < high, "{rate}");
+}
+
+#[test]
+fn dispersions_that_break_their_parameter_or_unit_are_refused_before_any_run() {
+    let tmp = tempfile::tempdir().expect("tmp");
+    for (edit, needle) in [
+        (
+            (
+                "unit = \"kg\"\ndistribution = \"normal\"",
+                "unit = \"g\"\ndistribution = \"normal\"",
+            ),
+            "the unit is \"kg\", not \"g\"",
+        ),
+        (
+            ("truncate = [1.9, 2.1]\n", "\n"),
+            "the parameter must be positive",
+        ),
+        (
+            ("target = \"sensor[0].seed\"", "target = \"sensor[9].seed\""),
+            "no entry 9",
+        ),
+        (
+            ("target = \"params.m_S\"", "target = \"params.J_S\""),
+            "only scalar and vector parameters",
+        ),
+    ] {
+        let file = campaign_in(tmp.path(), 20, |t| t.replacen(edit.0, edit.1, 1));
+        let out = tmp.path().join("never");
+        let refusal = refused(&["campaign", "run", path(&file), "-o", path(&out)]);
+        assert_refusal(refusal, 2, needle, needle);
+        assert!(!out.exists(), "{needle}: no folder is made");
+    }
+}
