@@ -95,12 +95,13 @@ fn fly(args: &RunArgs) -> Result<(), Failure> {
         .output
         .clone()
         .unwrap_or_else(|| Path::new("campaigns").join(&campaign.name));
-    let folder = CampaignFolder::open(&dir, identity, args.resume).map_err(|e| Failure::of(&e))?;
     let jobs = if args.jobs == 0 {
         std::thread::available_parallelism().map_or(1, usize::from)
     } else {
         args.jobs
     };
+    campaign.check_jobs(jobs).map_err(|e| Failure::of(&e))?;
+    let folder = CampaignFolder::open(&dir, identity, args.resume).map_err(|e| Failure::of(&e))?;
     let bar = Mutex::new(Progress::new(&campaign.name, args.quiet));
     let started = Instant::now();
     let report = |p: Done| {

@@ -8,9 +8,11 @@
 
 mod common;
 
+use std::collections::BTreeMap;
 use std::fs;
 use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant, SystemTime};
 
 use common::{assert_refusal, path};
 
@@ -68,6 +70,22 @@ fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
     out
 }
 
+/// The run files written in a campaign folder, with their modification times.
+fn written(dir: &Path) -> BTreeMap<String, SystemTime> {
+    fs::read_dir(dir.join("runs"))
+        .map(|entries| {
+            entries
+                .filter_map(Result::ok)
+                .filter(|e| e.path().extension().is_some_and(|x| x == "json"))
+                .map(|e| {
+                    let modified = e.metadata().and_then(|m| m.modified()).expect("mtime");
+                    (e.file_name().to_string_lossy().into_owned(), modified)
+                })
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
 #[test]
 fn a_campaign_whole_in_shards_merged_and_one_run_redone_are_the_same_runs() {
     let tmp = tempfile::tempdir().expect("tmp");
@@ -117,6 +135,68 @@ fn a_campaign_whole_in_shards_merged_and_one_run_redone_are_the_same_runs() {
             "{name} differs between the whole campaign and the merged shards"
         );
     }
+
+    // Interrupted after a few runs, then resumed: the runs written before
+    // are kept as they were, and the folder ends as the whole campaign's.
+    let resumed = tmp.path().join("resumed");
+    let child = common::with_default_signals(&mut Command::new(DFACS))
+        .args([
+            "campaign",
+            "run",
+            file,
+            "-q",
+            "--jobs",
+            "1",
+            "-o",
+            path(&resumed),
+        ])
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("dfacs starts");
+    let started = Instant::now();
+    while written(&resumed).len() < 3 {
+        assert!(
+            started.elapsed() < Duration::from_secs(120),
+            "no runs written"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let signal = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .expect("kill runs");
+    assert!(signal.success());
+    let out = child.wait_with_output().expect("dfacs ends");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(130), "{stderr}");
+    assert!(
+        stderr.contains("--resume") && stderr.contains("of 20 runs"),
+        "{stderr}"
+    );
+    let before = written(&resumed);
+    assert!(
+        before.len() < 20,
+        "interrupted before the end: {}",
+        before.len()
+    );
+    assert!(!resumed.join("summary.csv").exists());
+    run_ok(&[
+        "campaign",
+        "run",
+        file,
+        "-q",
+        "--resume",
+        "-o",
+        path(&resumed),
+    ]);
+    let after = written(&resumed);
+    for (name, modified) in &before {
+        assert_eq!(after.get(name), Some(modified), "{name} was flown again");
+    }
+    assert!(
+        files(&resumed) == whole_files,
+        "the resumed folder differs from the whole campaign's"
+    );
 
     // The worst run, redone alone from its index.
     let summary: serde_json::Value =
@@ -262,6 +342,10 @@ fn dispersions_that_break_their_parameter_or_unit_are_refused_before_any_run() {
         (
             ("target = \"params.m_S\"", "target = \"params.J_S\""),
             "only scalar and vector parameters",
+        ),
+        (
+            ("design = \"nominal\"", "design = \"nominal\"\nmemory_bytes = 1e6"),
+            "more than memory_bytes = 1e6; raise memory_bytes",
         ),
     ] {
         let file = campaign_in(tmp.path(), 20, |t| t.replacen(edit.0, edit.1, 1));

@@ -7,9 +7,11 @@ use std::path::{Path, PathBuf};
 
 use dfacs_core::blocks::{self, Block, Kind};
 use dfacs_core::params::{DECLARED, Rule};
+use dfacs_core::state::{NU, NW, NX};
 use dfacs_io::input::read_text;
 use dfacs_io::params::ParamsJson;
 use dfacs_io::scenario::{MAX_SCENARIO_BYTES, Scenario};
+use dfacs_io::scenario_run::ScenarioRun;
 use serde::Deserialize;
 use serde_json::Value;
 use sha2::{Digest, Sha256};
@@ -43,6 +45,8 @@ struct CampaignFile {
     design: DesignModel,
     #[serde(default, rename = "dispersion")]
     dispersions: Vec<DispersionFile>,
+    /// The most the runs flown at once may hold [bytes] (default 8e9).
+    memory_bytes: Option<f64>,
 }
 
 /// What a run's LQG is designed on.
@@ -139,7 +143,19 @@ pub struct Campaign {
     pub base_params: Value,
     /// The requirement's band [Hz].
     pub band_hz: [f64; 2],
+    /// What one run holds in memory while it flies, estimated from run 0:
+    /// its residual log and its history [bytes].
+    pub run_bytes: f64,
+    /// The most the runs flown at once may hold [bytes].
+    pub memory_bytes: f64,
 }
+
+/// Values a residual log holds per control sample: t, and the total and
+/// coupling accelerations of two test masses on three axes.
+const RESIDUAL_VALUES: f64 = 13.0;
+
+/// The default bound on the memory of the runs flown at once [bytes].
+pub const DEFAULT_MEMORY_BYTES: f64 = 8e9;
 
 fn sha256_hex(bytes: &[u8]) -> String {
     Sha256::digest(bytes)
@@ -149,6 +165,27 @@ fn sha256_hex(bytes: &[u8]) -> String {
 }
 
 impl Campaign {
+    /// How many runs may fly at once within `memory_bytes`; refused where
+    /// `jobs` would hold more.
+    pub fn check_jobs(&self, jobs: usize) -> Result<(), CampaignError> {
+        #[allow(clippy::cast_precision_loss)]
+        let need = self.run_bytes * jobs as f64;
+        if need > self.memory_bytes {
+            #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+            let fit = (self.memory_bytes / self.run_bytes).floor() as usize;
+            let advice = match fit {
+                0 => "raise memory_bytes".to_owned(),
+                fit => format!("fly at most {fit} at once (--jobs) or raise memory_bytes"),
+            };
+            return Err(CampaignError::Input(format!(
+                "{}: {jobs} runs at once hold about {need:.2e} bytes ({:.2e} each), more than \
+                 memory_bytes = {:e}; {advice}",
+                self.origin, self.run_bytes, self.memory_bytes
+            )));
+        }
+        Ok(())
+    }
+
     /// Reads and checks the campaign file at `path` and its scenario.
     pub fn load(path: &Path) -> Result<Self, CampaignError> {
         let origin = path.display().to_string();
@@ -160,6 +197,15 @@ impl Campaign {
             return Err(bad(
                 "runs",
                 format!("must be 1 to {MAX_RUNS}, got {}", file.runs),
+            ));
+        }
+        if file
+            .memory_bytes
+            .is_some_and(|m| !(m.is_finite() && m > 0.0))
+        {
+            return Err(bad(
+                "memory_bytes",
+                "must be a positive number of bytes".to_owned(),
             ));
         }
         if file.dispersions.len() > MAX_DISPERSIONS {
@@ -219,7 +265,7 @@ impl Campaign {
             }
             dispersions.push(checked);
         }
-        let campaign = Self {
+        let mut campaign = Self {
             name: file.name,
             origin: origin.clone(),
             runs: file.runs,
@@ -233,13 +279,23 @@ impl Campaign {
             base,
             base_params,
             band_hz,
+            run_bytes: 0.0,
+            memory_bytes: file.memory_bytes.unwrap_or(DEFAULT_MEMORY_BYTES),
         };
         // Run 0 resolved: a target the scenario cannot take (a seed of a
         // table it lacks) is refused before any run.
         let (_, doc) = campaign.scenario(0).map_err(|m| bad("dispersion", m))?;
-        Scenario::from_json(&doc.to_string(), &campaign.scenario_origin)
+        let (resolved, inputs) = Scenario::from_json(&doc.to_string(), &campaign.scenario_origin)
             .and_then(|s| s.resolve(&campaign.scenario_origin, &campaign.scenario_folder))
             .map_err(|e| bad("dispersion", format!("run 0's scenario is refused: {e}")))?;
+        // Its loop built: what one run holds in memory.
+        let ready = ScenarioRun::new(&resolved, inputs, &campaign.scenario_origin)
+            .map_err(|e| bad("scenario", e))?;
+        let width = ready.flown.as_ref().map_or(0, |f| f.telemetry.width());
+        #[allow(clippy::cast_precision_loss)]
+        let (samples, values) = (ready.samples() as f64, (1 + NX + NU + NW + width) as f64);
+        let rows = (resolved.span / resolved.output_interval).ceil() + 1.0;
+        campaign.run_bytes = 8.0 * (samples * RESIDUAL_VALUES + rows * values);
         Ok(campaign)
     }
 }
