@@ -340,11 +340,14 @@ fn dispersions_that_break_their_parameter_or_unit_are_refused_before_any_run() {
             "no entry 9",
         ),
         (
-            ("target = \"params.m_S\"", "target = \"params.J_S\""),
-            "only scalar and vector parameters",
+            ("target = \"params.m_S\"", "target = \"params.J_M\""),
+            "an inertia takes a normal",
         ),
         (
-            ("design = \"nominal\"", "design = \"nominal\"\nmemory_bytes = 1e6"),
+            (
+                "design = \"nominal\"",
+                "design = \"nominal\"\nmemory_bytes = 1e6",
+            ),
             "more than memory_bytes = 1e6; raise memory_bytes",
         ),
     ] {

@@ -9,6 +9,8 @@ use rand_distr::StandardNormal;
 use serde_json::Value;
 use sha2::{Digest, Sha256};
 
+use dfacs_core::params::Rule;
+
 use crate::spec::{Campaign, DesignModel, Dispersion, Distribution};
 
 /// Most draws a truncated normal may take before it is refused (a
@@ -39,7 +41,42 @@ impl Dispersion {
     /// This dispersion's value in run `index`.
     pub fn draw(&self, seed: u64, index: u64) -> Result<Drawn, String> {
         let mut rng = stream(seed, index, &self.target);
+        if self.rule != Rule::Inertia {
+            return self.draw_from(&mut rng, index);
+        }
+        // An inertia: the draws conditioned on a positive-definite matrix.
+        for _ in 0..MAX_REDRAWS {
+            let v = self.draw_from(&mut rng, index)?;
+            if positive_definite(&v) {
+                return Ok(v);
+            }
+        }
+        Err(format!(
+            "{}: no positive-definite inertia in {MAX_REDRAWS} draws",
+            self.target
+        ))
+    }
+
+    fn draw_from(&self, rng: &mut ChaCha8Rng, index: u64) -> Result<Drawn, String> {
+        let rng = &mut *rng;
         match &self.distribution {
+            // A matrix's normal draws are symmetric: the upper triangle
+            // drawn, the lower its mirror.
+            Distribution::Normal { mean, sigma, .. } if mean.len() == 9 => {
+                let mut v = mean.clone();
+                for i in 0..3 {
+                    for j in i..3 {
+                        let d = sigma.get(3 * i + j).copied().unwrap_or(0.0) * normal(rng);
+                        let upper = v.get(3 * i + j).copied().unwrap_or(0.0) + d;
+                        for k in [3 * i + j, 3 * j + i] {
+                            if let Some(x) = v.get_mut(k) {
+                                *x = upper;
+                            }
+                        }
+                    }
+                }
+                Ok(v)
+            }
             Distribution::Normal {
                 mean,
                 sigma,
@@ -49,7 +86,7 @@ impl Dispersion {
                 .zip(sigma)
                 .map(|(m, s)| {
                     for _ in 0..MAX_REDRAWS {
-                        let v = m + s * normal(&mut rng);
+                        let v = m + s * normal(rng);
                         match truncate {
                             Some([low, high]) if !(*low < v && v < *high) => {}
                             _ => return Ok(v),
@@ -63,7 +100,7 @@ impl Dispersion {
                 .collect(),
             Distribution::LogNormal { median, sigma_log } => Ok(median
                 .iter()
-                .map(|m| m * (sigma_log * normal(&mut rng)).exp())
+                .map(|m| m * (sigma_log * normal(rng)).exp())
                 .collect()),
             Distribution::Uniform { low, high } => Ok(low
                 .iter()
@@ -86,6 +123,9 @@ impl Dispersion {
 
     /// The value as the scenario's tables write it.
     fn as_json(&self, v: &[f64]) -> Value {
+        if self.entries.len() == 9 {
+            return Value::from(v.chunks(3).map(<[f64]>::to_vec).collect::<Vec<_>>());
+        }
         match (&self.distribution, v) {
             #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
             (Distribution::Seed, [s]) => Value::from(*s as u64),
@@ -132,9 +172,57 @@ impl Campaign {
     }
 }
 
+/// A symmetric 3x3 matrix, by rows, is positive definite: its leading
+/// principal minors are positive (Sylvester).
+fn positive_definite(m: &[f64]) -> bool {
+    let [a, b, c, _, e, f, _, _, i] = m else {
+        return false;
+    };
+    let minor2 = a * e - b * b;
+    let det = a * (e * i - f * f) - b * (b * i - f * c) + c * (b * f - e * c);
+    *a > 0.0 && minor2 > 0.0 && det > 0.0
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn inertia_draws_are_symmetric_positive_definite_and_centred() {
+        let base = [3.0, 0.0, 0.0, 0.0, 2.0, 0.0, 0.0, 0.0, 1.0];
+        let d = Dispersion {
+            target: "params.J_S".to_owned(),
+            path: crate::target::Path::parse("params.J_S").expect("path"),
+            unit: "kg m^2".to_owned(),
+            entries: vec![String::new(); 9],
+            distribution: Distribution::Normal {
+                mean: base.to_vec(),
+                sigma: vec![0.5; 9],
+                truncate: None,
+            },
+            rule: Rule::Inertia,
+        };
+        let n = 4000;
+        let mut sum = [0.0; 9];
+        for index in 0..n {
+            let m = d.draw(1, index).expect("a draw");
+            for i in 0..3 {
+                for j in 0..3 {
+                    assert_eq!(m[3 * i + j], m[3 * j + i], "symmetric");
+                }
+            }
+            assert!(positive_definite(&m), "{m:?}");
+            sum.iter_mut().zip(&m).for_each(|(s, v)| *s += v);
+        }
+        // Off the diagonal the conditioning is symmetric about zero: the
+        // mean stays within 4 standard errors (0.5 / sqrt(n)) of the base.
+        for k in [1, 2, 5] {
+            assert!((sum[k] / n as f64 - base[k]).abs() < 4.0 * 0.5 / (n as f64).sqrt());
+        }
+        assert!(!positive_definite(&[
+            1.0, 2.0, 0.0, 2.0, 1.0, 0.0, 0.0, 0.0, 1.0
+        ]));
+    }
 
     #[test]
     fn streams_are_keyed_by_seed_index_and_target_alone() {

@@ -67,6 +67,8 @@ pub enum DesignModel {
 enum PerEntry {
     One(f64),
     Each(Vec<f64>),
+    /// A matrix's three rows.
+    Rows(Vec<[f64; 3]>),
 }
 
 #[derive(Clone, Debug, Deserialize)]
@@ -115,9 +117,13 @@ pub struct Dispersion {
     pub path: TargetPath,
     /// The unit of its entries (empty for a seed).
     pub unit: String,
-    /// Its entries' names, for the summary's columns (`params.b_S[0]`).
+    /// Its entries' names, for the summary's columns (`params.b_S[0]`,
+    /// `params.J_S[0][1]`).
     pub entries: Vec<String>,
     pub distribution: Distribution,
+    /// What its values must satisfy: an inertia's draws are symmetric and
+    /// redrawn until positive definite.
+    pub rule: Rule,
 }
 
 /// A campaign ready to run: its base scenario as a JSON document, which
@@ -348,10 +354,10 @@ fn classify(path: &TargetPath) -> Result<Target, String> {
                  `params.assemblies[0].k_p`, 0-based)"
                     .to_owned()
             })?;
-            if block.kind == Kind::Matrix3 || block.kind == Kind::Quaternion {
+            if block.kind == Kind::Quaternion {
                 return Err(format!(
-                    "`{}` is a {:?}: only scalar and vector parameters are dispersed",
-                    block.name, block.kind
+                    "`{}` is a quaternion: scalar, vector and matrix parameters are dispersed",
+                    block.name
                 ));
             }
             let rule = blocks::P
@@ -383,10 +389,17 @@ fn per_entry(v: &PerEntry, len: usize, what: &str) -> Result<Vec<f64>, String> {
     let out = match v {
         PerEntry::One(x) => vec![*x; len],
         PerEntry::Each(xs) if xs.len() == len => xs.clone(),
+        PerEntry::Rows(rows) if rows.len() * 3 == len => rows.concat(),
         PerEntry::Each(xs) => {
             return Err(format!(
                 "`{what}` has {} values for a target of {len}",
                 xs.len()
+            ));
+        }
+        PerEntry::Rows(rows) => {
+            return Err(format!(
+                "`{what}` has {} rows of 3 for a target of {len}",
+                rows.len()
             ));
         }
     };
@@ -405,7 +418,14 @@ fn base_value(path: &TargetPath, base: &Value, base_params: &Value, len: usize) 
     };
     match found {
         Some(Value::Number(n)) => vec![n.as_f64().unwrap_or(f64::NAN)],
-        Some(Value::Array(a)) => a.iter().map(|v| v.as_f64().unwrap_or(f64::NAN)).collect(),
+        // A vector's entries, or a matrix's rows in turn.
+        Some(Value::Array(a)) => a
+            .iter()
+            .flat_map(|v| match v {
+                Value::Array(row) => row.iter().map(|x| x.as_f64().unwrap_or(f64::NAN)).collect(),
+                x => vec![x.as_f64().unwrap_or(f64::NAN)],
+            })
+            .collect(),
         _ => vec![0.0; len],
     }
 }
@@ -507,10 +527,12 @@ impl Dispersion {
             }
         };
         admissible(&distribution, rule)?;
-        let entries = if len == 1 {
-            vec![d.target.clone()]
-        } else {
-            (0..len).map(|i| format!("{}[{i}]", d.target)).collect()
+        let entries = match len {
+            1 => vec![d.target.clone()],
+            9 => (0..9)
+                .map(|i| format!("{}[{}][{}]", d.target, i / 3, i % 3))
+                .collect(),
+            _ => (0..len).map(|i| format!("{}[{i}]", d.target)).collect(),
         };
         Ok(Self {
             target: d.target.clone(),
@@ -518,6 +540,7 @@ impl Dispersion {
             unit: unit.to_owned(),
             entries,
             distribution,
+            rule,
         })
     }
 }
@@ -526,10 +549,23 @@ impl Dispersion {
 /// (`positive`, `nonnegative`): a normal must be truncated inside it, a
 /// lognormal's median and a uniform's interval must lie in it.
 fn admissible(distribution: &Distribution, rule: Rule) -> Result<(), String> {
-    let (inside, what): (fn(f64) -> bool, &str) = match rule {
-        Rule::Positive => (|v| v > 0.0, "positive"),
-        Rule::NonNegative => (|v| v >= 0.0, "at least zero"),
-        Rule::Finite | Rule::Inertia => return Ok(()),
+    let (inside, what): (fn(f64) -> bool, &str) = match (rule, distribution) {
+        (Rule::Positive, _) => (|v| v > 0.0, "positive"),
+        (Rule::NonNegative, _) => (|v| v >= 0.0, "at least zero"),
+        (
+            Rule::Inertia,
+            Distribution::Normal { truncate: None, .. } | Distribution::List { .. },
+        ) => {
+            return Ok(());
+        }
+        (Rule::Inertia, _) => {
+            return Err(
+                "an inertia takes a normal (symmetric draws, redrawn until positive definite; \
+                 no truncate) or a list"
+                    .to_owned(),
+            );
+        }
+        (Rule::Finite, _) => return Ok(()),
     };
     let ok = match distribution {
         Distribution::Normal {
