@@ -1,7 +1,7 @@
 //! The Slurm path of a campaign: a throwaway single-node Slurm
 //! (`tests/slurm/cluster.sh`: slurmctld, slurmd and munged started by the
-//! test, without systemd) runs `docs/slurm-campaign.sbatch`'s pattern, an
-//! array job whose task K flies `--shard K/N`; `dfacs campaign merge` of
+//! test, without systemd) runs `docs/slurm-campaign.sbatch`, an array job
+//! whose task K flies `--shard K/N`; `dfacs campaign merge` of
 //! the shards is the campaign flown whole, byte for byte. Without Slurm
 //! (`tests/slurm/install.sh`) the test says it skipped, and fails under
 //! `CI=true`.
@@ -88,27 +88,22 @@ fn a_slurm_array_of_shards_merges_into_the_whole_campaign() {
         "the cluster did not start: {}",
         String::from_utf8_lossy(&started.stderr)
     );
-    // An array job of four tasks, each a shard, as docs/slurm-campaign.sbatch
-    // submits it; bounded, since a task that cannot launch is held forever.
-    let script = format!(
-        "#!/bin/bash\nset -euo pipefail\nmkdir -p shards\n{DFACS} campaign run campaign.toml -o \
-         shards/$SLURM_ARRAY_TASK_ID --shard $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT \
-         --resume --quiet --jobs 1\n"
+    // The documented array job itself, four tasks here (the command line
+    // overrides its #SBATCH --array), with this build's dfacs on the PATH;
+    // bounded, since a task that cannot launch is held forever.
+    let bin = Path::new(DFACS).parent().expect("the binary's folder");
+    let search = format!(
+        "{}:{}",
+        path(bin),
+        std::env::var("PATH").unwrap_or_default()
     );
-    fs::write(work.join("shard.sbatch"), script).expect("script written");
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/slurm-campaign.sbatch");
     let submitted = Command::new("timeout")
-        .args([
-            "600",
-            "sbatch",
-            "--wait",
-            "--quiet",
-            "--array=0-3",
-            "--cpus-per-task=1",
-        ])
+        .args(["600", "sbatch", "--wait", "--quiet", "--array=0-3"])
         .arg(format!("--chdir={}", path(&work)))
-        .arg("--output=logs/%A_%a.out")
-        .arg("shard.sbatch")
+        .arg(&script)
         .env("SLURM_CONF", cluster_dir.join("slurm.conf"))
+        .env("PATH", search)
         .output()
         .expect("sbatch runs");
     let logs: String = fs::read_dir(work.join("logs"))
