@@ -70,6 +70,7 @@ pub fn run(command: &CampaignCommand) -> Result<(), Failure> {
         CampaignCommand::Run(args) => fly(args),
         CampaignCommand::Merge(args) => {
             let folder = merge(&args.shards, &args.output).map_err(|e| Failure::of(&e))?;
+            // A merge has no campaign file: its figures draw the band only.
             finish(&folder, args.quiet, None)
         }
     }

@@ -10,6 +10,7 @@ use std::fs::{self, File};
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 
+use dfacs_io::loop_spec::RequirementSpec;
 use dfacs_io::output::{model_hash, write_atomic};
 use serde::{Deserialize, Serialize};
 
@@ -68,6 +69,8 @@ pub struct Identity {
     pub dispersions: Vec<DispersionColumns>,
     /// The requirement's band [Hz].
     pub requirement_band_hz: [f64; 2],
+    /// The requirement as the base scenario gives it (the figures' curve).
+    pub requirement: RequirementSpec,
     /// The program and the generated model the runs came from.
     pub program_version: String,
     pub model_derive_sha256: String,
@@ -92,6 +95,7 @@ impl Identity {
                 })
                 .collect(),
             requirement_band_hz: campaign.band_hz,
+            requirement: campaign.requirement.clone(),
             program_version: env!("CARGO_PKG_VERSION").to_owned(),
             model_derive_sha256: model_hash().derive_sha256.to_owned(),
         }

@@ -15,6 +15,7 @@ use dfacs_core::{Classified, Kind};
 mod draw;
 pub mod execute;
 
+pub mod figures;
 pub mod folder;
 pub mod run;
 pub mod spec;

@@ -9,6 +9,7 @@ use dfacs_core::blocks::{self, Block, Kind};
 use dfacs_core::params::{DECLARED, Rule};
 use dfacs_core::state::{NU, NW, NX};
 use dfacs_io::input::read_text;
+use dfacs_io::loop_spec::RequirementSpec;
 use dfacs_io::params::ParamsJson;
 use dfacs_io::scenario::{MAX_SCENARIO_BYTES, Scenario};
 use dfacs_io::scenario_run::ScenarioRun;
@@ -154,6 +155,8 @@ pub struct Campaign {
     pub run_bytes: f64,
     /// The most the runs flown at once may hold [bytes].
     pub memory_bytes: f64,
+    /// The base's requirement, as its scenario gives it.
+    pub requirement: RequirementSpec,
 }
 
 /// Values a residual log holds per control sample: t, and the total and
@@ -247,7 +250,8 @@ impl Campaign {
         let (resolved, _) = base_scenario
             .resolve(&scenario_origin, &scenario_folder)
             .map_err(|e| CampaignError::Input(e.to_string()))?;
-        let (Some(_), Some(requirement)) = (&scenario.controller, &resolved.requirement) else {
+        let (Some(_), Some(requirement)) = (&scenario.controller, resolved.requirement.clone())
+        else {
             return Err(bad(
                 "scenario",
                 format!(
@@ -287,6 +291,7 @@ impl Campaign {
             band_hz,
             run_bytes: 0.0,
             memory_bytes: file.memory_bytes.unwrap_or(DEFAULT_MEMORY_BYTES),
+            requirement,
         };
         // Run 0 resolved: a target the scenario cannot take (a seed of a
         // table it lacks) is refused before any run.

@@ -191,7 +191,9 @@ fn num(v: f64) -> String {
     format!("{v:e}")
 }
 
-/// Writes `summary.csv` and `campaign.json` into `dir` from its runs.
+/// Writes `summary.csv`, `campaign.json` and the figures (`crate::figures`,
+/// the requirement's curve drawn where `requirement` gives it) into `dir`
+/// from its runs; returns the summary's lines for a terminal.
 pub fn write(
     dir: &Path,
     identity: &Identity,
@@ -324,11 +326,15 @@ pub fn write(
         writeln!(out)
     })
     .map_err(io_at)?;
-    Ok(brief(&summary))
+    // The requirement as the folder records it: a merge draws it too.
+    let requirement = identity.requirement.build().ok().map(|j| j.requirement);
+    let figures = crate::figures::write(dir, identity, runs, requirement.as_ref())
+        .map_err(|e| CampaignError::Io(format!("{}: {e}", dir.display())))?;
+    Ok(brief(&summary, &figures))
 }
 
-/// The summary's lines for a terminal.
-fn brief(s: &CampaignSummary<'_>) -> String {
+/// The summary's lines for a terminal; `figures` the stems written.
+fn brief(s: &CampaignSummary<'_>, figures: &[String]) -> String {
     let p = &s.pass_rate;
     let mut out = format!(
         "  {} of {} runs pass: {:.3} ({:.0} % interval {:.3} to {:.3}); {} failed to finish\n",
@@ -354,7 +360,11 @@ fn brief(s: &CampaignSummary<'_>) -> String {
     for w in &s.worst_runs {
         out += &format!("  run {}: {} {:.3}\n", w.index, w.metric, w.value);
     }
-    out + "  wrote summary.csv (one row per run) and campaign.json\n"
+    out += "  wrote summary.csv (one row per run), campaign.json";
+    for stem in figures {
+        out += &format!(", {stem}.png/.svg");
+    }
+    out + "\n"
 }
 
 #[cfg(test)]

@@ -16,13 +16,15 @@ use dfacs_analysis::compliance::Requirement;
 use crate::AXES;
 use crate::scenario::PlotSpec;
 
-use super::{Drawable, PlotError, inside, legend_strip, size, write_png_and_svg};
+use super::{
+    Chart, Drawable, PlotError, inside, legend_strip, plot_error, size, write_png_and_svg,
+};
 
 /// Margin about the requirement's band and the data [decades].
-const MARGIN: f64 = 0.15;
+pub const MARGIN: f64 = 0.15;
 
 /// `(log10 f, log10 asd)` of the positive points with f in `x` (decades).
-fn log_points(points: impl Iterator<Item = (f64, f64)>, x: (f64, f64)) -> Vec<(f64, f64)> {
+pub fn log_points(points: impl Iterator<Item = (f64, f64)>, x: (f64, f64)) -> Vec<(f64, f64)> {
     points
         .filter(|(f, a)| *f > 0.0 && *a > 0.0)
         .map(|(f, a)| (f.log10(), a.log10()))
@@ -30,11 +32,21 @@ fn log_points(points: impl Iterator<Item = (f64, f64)>, x: (f64, f64)) -> Vec<(f
         .collect()
 }
 
+/// `(log10 f, log10 asd)` of the requirement's curve over its band.
+#[allow(clippy::cast_precision_loss)]
+pub fn requirement_curve(requirement: &Requirement) -> Vec<(f64, f64)> {
+    let (low, high) = requirement.band;
+    (0..=200)
+        .map(|k| low * (high / low).powf(k as f64 / 200.0))
+        .map(|f| (f.log10(), requirement.curve.asd(f).log10()))
+        .collect()
+}
+
 /// The labelled ticks of a log10 axis over `(lo, hi)`, as (log10 value,
 /// label): each decade, and 2 and 5 times it where the axis spans under
 /// three decades. Drawn by hand: plotters' log axes lose their labels on
 /// ranges this small, and its linear ticks fall between decades.
-fn log_ticks((lo, hi): (f64, f64)) -> Vec<(f64, String)> {
+pub fn log_ticks((lo, hi): (f64, f64)) -> Vec<(f64, String)> {
     let mantissas: &[f64] = if hi - lo < 3.0 {
         &[1.0, 2.0, 5.0]
     } else {
@@ -51,6 +63,51 @@ fn log_ticks((lo, hi): (f64, f64)) -> Vec<(f64, String)> {
         })
         .filter(|(v, _)| (lo..=hi).contains(v))
         .collect()
+}
+
+/// Draws ticks placed by hand (as [`log_ticks`] gives them) on `chart`,
+/// which `body` holds: a grid line across the plotting area at each, its
+/// label a little below the x axis or left of the y axis. Either list may
+/// be empty where plotters labels that axis itself.
+pub fn draw_ticks<DB: DrawingBackend>(
+    body: &DrawingArea<DB, Shift>,
+    chart: &mut Chart<'_, DB>,
+    x_ticks: &[(f64, String)],
+    y_ticks: &[(f64, String)],
+) -> Result<(), PlotError> {
+    let (x, y) = (chart.x_range(), chart.y_range());
+    let grid = RGBColor(215, 215, 215);
+    chart
+        .draw_series(
+            x_ticks
+                .iter()
+                .map(|(v, _)| PathElement::new(vec![(*v, y.start), (*v, y.end)], grid))
+                .chain(
+                    y_ticks
+                        .iter()
+                        .map(|(v, _)| PathElement::new(vec![(x.start, *v), (x.end, *v)], grid)),
+                ),
+        )
+        .map_err(plot_error)?;
+    let (bx, by) = body.get_base_pixel();
+    let label = ("sans-serif", 15).into_text_style(body);
+    // Each label a little below its x tick, or left of its y tick.
+    let below = (Pos::new(HPos::Center, VPos::Top), (0, 8));
+    let left = (Pos::new(HPos::Right, VPos::Center), (-8, 0));
+    for ((_, text), at, (anchor, (dx, dy))) in x_ticks
+        .iter()
+        .map(|t| (t, (t.0, y.start), below))
+        .chain(y_ticks.iter().map(|t| (t, (x.start, t.0), left)))
+    {
+        let (px, py) = chart.backend_coord(&at);
+        body.draw(&Text::new(
+            text.clone(),
+            (px - bx + dx, py - by + dy),
+            label.clone().pos(anchor),
+        ))
+        .map_err(plot_error)?;
+    }
+    Ok(())
 }
 
 fn draw_axis<DB: DrawingBackend>(
@@ -77,11 +134,7 @@ fn draw_axis<DB: DrawingBackend>(
             .map(|b| (b.frequency, b.requirement * b.threshold_ratio)),
         x,
     );
-    #[allow(clippy::cast_precision_loss)]
-    let curve: Vec<(f64, f64)> = (0..=200)
-        .map(|k| low * (high / low).powf(k as f64 / 200.0))
-        .map(|f| (f.log10(), requirement.curve.asd(f).log10()))
-        .collect();
+    let curve = requirement_curve(requirement);
     // The y range spans what is judged: the binned estimate, the
     // requirement and its threshold; the Welch scatter may run off it.
     let (y_lo, y_hi) = binned
@@ -139,38 +192,7 @@ fn draw_axis<DB: DrawingBackend>(
         .axis_desc_style(("sans-serif", 16))
         .draw()
         .map_err(err)?;
-    let (x_ticks, y_ticks) = (log_ticks(x), log_ticks((y_lo, y_hi)));
-    let grid = RGBColor(215, 215, 215);
-    chart
-        .draw_series(
-            x_ticks
-                .iter()
-                .map(|(v, _)| PathElement::new(vec![(*v, y_lo), (*v, y_hi)], grid))
-                .chain(
-                    y_ticks
-                        .iter()
-                        .map(|(v, _)| PathElement::new(vec![(x.0, *v), (x.1, *v)], grid)),
-                ),
-        )
-        .map_err(err)?;
-    let (bx, by) = body.get_base_pixel();
-    let label = ("sans-serif", 15).into_text_style(&body);
-    // Each label a little below its x tick, or left of its y tick.
-    let below = (Pos::new(HPos::Center, VPos::Top), (0, 8));
-    let left = (Pos::new(HPos::Right, VPos::Center), (-8, 0));
-    for ((_, text), at, (anchor, (dx, dy))) in x_ticks
-        .iter()
-        .map(|t| (t, (t.0, y_lo), below))
-        .chain(y_ticks.iter().map(|t| (t, (x.0, t.0), left)))
-    {
-        let (px, py) = chart.backend_coord(&at);
-        body.draw(&Text::new(
-            text.clone(),
-            (px - bx + dx, py - by + dy),
-            label.clone().pos(anchor),
-        ))
-        .map_err(err)?;
-    }
+    draw_ticks(&body, &mut chart, &log_ticks(x), &log_ticks((y_lo, y_hi)))?;
     for (label, style, points) in &series {
         for run in inside(points, (y_lo, y_hi)) {
             chart

@@ -58,7 +58,7 @@ impl std::fmt::Display for PlotError {
 
 impl std::error::Error for PlotError {}
 
-fn plot_error(e: impl std::fmt::Display) -> PlotError {
+pub fn plot_error(e: impl std::fmt::Display) -> PlotError {
     PlotError(e.to_string())
 }
 
@@ -401,7 +401,7 @@ pub fn figure_stems(spec: &PlotSpec, flown: bool) -> Vec<String> {
 }
 
 /// The SI prefix (as a power of 1000) that puts `magnitude` in [1, 1000).
-fn prefix(magnitude: f64) -> (i32, &'static str) {
+pub fn prefix(magnitude: f64) -> (i32, &'static str) {
     const PREFIXES: [(i32, &str); 10] = [
         (9, "G"),
         (6, "M"),
@@ -474,7 +474,7 @@ pub(crate) fn exponent_label(v: f64) -> String {
 
 /// Ten colours told apart in print and by most colour-blind readers
 /// (Tableau 10).
-pub(crate) const PALETTE: [RGBColor; 10] = [
+pub const PALETTE: [RGBColor; 10] = [
     RGBColor(31, 119, 180),
     RGBColor(255, 127, 14),
     RGBColor(44, 160, 44),
@@ -491,7 +491,7 @@ const COLOURS: [RGBColor; 4] = [PALETTE[0], PALETTE[3], PALETTE[2], PALETTE[4]];
 
 /// Tick labels with as many decimals as ticks a tenth of `range` apart
 /// need, and no negative zero.
-fn tick_label(value: f64, range: f64) -> String {
+pub fn tick_label(value: f64, range: f64) -> String {
     // Decimals for a tick spacing of range/10; at most 6.
     #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
     let decimals = (-(range / 10.0).log10()).ceil().clamp(0.0, 6.0) as usize;
@@ -533,7 +533,7 @@ fn settled(values: &[f64]) -> usize {
 }
 
 /// The y range of `(lo, hi)` padded 5%; a constant gets a band around it.
-fn y_range((lo, hi): (f64, f64)) -> (f64, f64) {
+pub fn y_range((lo, hi): (f64, f64)) -> (f64, f64) {
     if !(lo.is_finite() && hi.is_finite()) {
         (-1.0, 1.0)
     } else if !(hi - lo).is_finite() {
@@ -679,7 +679,7 @@ fn draw_panel<'a, DB: DrawingBackend>(
 /// Draws `entries` (a label and its line's style each) in rows across the
 /// top of `area`, beside the data rather than on it; returns the area
 /// below them.
-pub(crate) fn legend_strip<DB: DrawingBackend>(
+pub fn legend_strip<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     entries: &[(String, ShapeStyle)],
 ) -> Result<DrawingArea<DB, Shift>, PlotError> {
@@ -728,7 +728,7 @@ pub(crate) fn legend_strip<DB: DrawingBackend>(
 }
 
 /// A chart on f64 axes.
-pub(crate) type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+pub type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
 /// A labelled line: its points, legend label and style.
 pub(crate) type Line = (Vec<(f64, f64)>, String, ShapeStyle);
@@ -784,13 +784,13 @@ fn draw_figure<DB: DrawingBackend>(
 }
 
 /// A figure that can draw itself on any plotters backend.
-pub(crate) trait Drawable {
+pub trait Drawable {
     fn draw<DB: DrawingBackend>(&self, root: DrawingArea<DB, Shift>) -> Result<(), PlotError>;
 }
 
 /// Writes `figure` as `dir/STEM.png` and `dir/STEM.svg`, each through a
 /// partial file renamed when whole; returns the two paths.
-pub(crate) fn write_png_and_svg(
+pub fn write_png_and_svg(
     dir: &Path,
     stem: &str,
     pixels: (u32, u32),
