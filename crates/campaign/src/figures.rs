@@ -360,7 +360,7 @@ impl<'a> WorstAsdFigure<'a> {
         list: &[&'a CampaignRun],
         requirement: Option<&'a Requirement>,
     ) -> Self {
-        let [low, high] = identity.requirement_band_hz;
+        let [low, high] = identity.requirement.band;
         let curve = if requirement.is_some() {
             ""
         } else {
@@ -598,7 +598,7 @@ mod tests {
             "scenario_sha256": "",
             "runs": 9,
             "dispersions": [],
-            "requirement_band_hz": [1e-4, 3e-2],
+            "requirement": {"band": [1e-4, 3e-2], "test_masses": [1], "axes": ["x"]},
             "program_version": "",
             "model_derive_sha256": "",
         }))

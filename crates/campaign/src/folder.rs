@@ -67,8 +67,6 @@ pub struct Identity {
     pub only: Option<Vec<u64>>,
     /// Each dispersion's target, unit and entries (the summary's columns).
     pub dispersions: Vec<DispersionColumns>,
-    /// The requirement's band [Hz].
-    pub requirement_band_hz: [f64; 2],
     /// The requirement as the base scenario gives it (the figures' curve).
     pub requirement: RequirementSpec,
     /// The program and the generated model the runs came from.
@@ -94,7 +92,6 @@ impl Identity {
                     entries: d.entries.clone(),
                 })
                 .collect(),
-            requirement_band_hz: campaign.band_hz,
             requirement: campaign.requirement.clone(),
             program_version: env!("CARGO_PKG_VERSION").to_owned(),
             model_derive_sha256: model_hash().derive_sha256.to_owned(),

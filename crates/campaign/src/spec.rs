@@ -148,8 +148,6 @@ pub struct Campaign {
     pub base: Value,
     /// The base's parameters, complete, as `[params]` writes them.
     pub base_params: Value,
-    /// The requirement's band [Hz].
-    pub band_hz: [f64; 2],
     /// What one run holds in memory while it flies, estimated from run 0:
     /// its residual log and its history [bytes].
     pub run_bytes: f64,
@@ -260,7 +258,6 @@ impl Campaign {
                 ),
             ));
         };
-        let band_hz = requirement.band;
         let base_params = serde_json::to_value(ParamsJson(&resolved.params))
             .map_err(|e| CampaignError::Input(e.to_string()))?;
         let mut dispersions: Vec<Dispersion> = Vec::with_capacity(file.dispersions.len());
@@ -288,7 +285,6 @@ impl Campaign {
             scenario_folder,
             base,
             base_params,
-            band_hz,
             run_bytes: 0.0,
             memory_bytes: file.memory_bytes.unwrap_or(DEFAULT_MEMORY_BYTES),
             requirement,

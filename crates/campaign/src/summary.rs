@@ -313,7 +313,7 @@ pub fn write(
             interval: clopper_pearson(passed, n, CONFIDENCE),
         },
         asd_lowest_judged_hz: lowest,
-        requirement_band_low_hz: identity.requirement_band_hz[0],
+        requirement_band_low_hz: identity.requirement.band[0],
         metrics,
         worst_runs: worst,
         failures: list
