@@ -340,7 +340,10 @@ fn dispersions_that_break_their_parameter_or_unit_are_refused_before_any_run() {
             "no entry 9",
         ),
         (
-            ("target = \"params.m_S\"", "target = \"params.J_M\""),
+            (
+                "target = \"params.m_S\"\nunit = \"kg\"",
+                "target = \"params.J_M\"\nunit = \"kg m^2\"",
+            ),
             "an inertia takes a normal",
         ),
         (

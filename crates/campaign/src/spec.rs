@@ -449,6 +449,9 @@ impl Dispersion {
             }
             _ => {}
         }
+        if rule == Rule::Inertia && !matches!(d.distribution.as_str(), "normal" | "list") {
+            return Err(INERTIA_DRAWS.to_owned());
+        }
         let centre = base_value(&path, base, base_params, len);
         if centre.len() != len {
             return Err(format!(
@@ -546,6 +549,10 @@ impl Dispersion {
     }
 }
 
+/// How an inertia may be dispersed.
+const INERTIA_DRAWS: &str = "an inertia takes a normal (symmetric draws, redrawn until positive \
+                             definite; no truncate) or a list";
+
 /// That every value `distribution` can draw keeps the parameter's rule
 /// (`positive`, `nonnegative`): a normal must be truncated inside it, a
 /// lognormal's median and a uniform's interval must lie in it.
@@ -559,13 +566,7 @@ fn admissible(distribution: &Distribution, rule: Rule) -> Result<(), String> {
         ) => {
             return Ok(());
         }
-        (Rule::Inertia, _) => {
-            return Err(
-                "an inertia takes a normal (symmetric draws, redrawn until positive definite; \
-                 no truncate) or a list"
-                    .to_owned(),
-            );
-        }
+        (Rule::Inertia, _) => return Err(INERTIA_DRAWS.to_owned()),
         (Rule::Finite, _) => return Ok(()),
     };
     let ok = match distribution {
