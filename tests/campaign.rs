@@ -14,35 +14,10 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant, SystemTime};
 
-use common::{assert_refusal, path};
+use common::campaign::{assert_same_folders, campaign_in};
+use common::{assert_refusal, dfacs_ok as run_ok, path, send_signal};
 
 const DFACS: &str = env!("CARGO_BIN_EXE_dfacs");
-
-/// The shipped one-hour campaign with `runs` runs and the scenario found
-/// from `dir`, written there; and `edit` applied to its text.
-fn campaign_in(dir: &Path, runs: u64, edit: impl Fn(String) -> String) -> PathBuf {
-    let shipped = include_str!("../campaigns/taiji-closed-loop-hour.toml");
-    let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/taiji-closed-loop.toml");
-    let text = shipped
-        .replace("runs = 200", &format!("runs = {runs}"))
-        .replace(
-            "scenario = \"../scenarios/taiji-closed-loop.toml\"",
-            &format!("scenario = {:?}", path(&scenario)),
-        );
-    let file = dir.join("campaign.toml");
-    fs::write(&file, edit(text)).expect("campaign written");
-    file
-}
-
-fn run_ok(args: &[&str]) -> String {
-    let out = Command::new(DFACS).args(args).output().expect("dfacs runs");
-    assert!(
-        out.status.success(),
-        "dfacs {args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8_lossy(&out.stdout).into_owned()
-}
 
 fn refused(args: &[&str]) -> (i32, String, String) {
     let out = Command::new(DFACS).args(args).output().expect("dfacs runs");
@@ -51,23 +26,6 @@ fn refused(args: &[&str]) -> (i32, String, String) {
         String::from_utf8_lossy(&out.stdout).into_owned(),
         String::from_utf8_lossy(&out.stderr).into_owned(),
     )
-}
-
-/// Each file of a campaign folder's `runs/` and its two summaries, by name.
-fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
-    let mut out: Vec<(String, Vec<u8>)> = fs::read_dir(dir.join("runs"))
-        .expect("runs/")
-        .map(|e| {
-            let p = e.expect("entry").path();
-            let name = p.file_name().expect("name").to_string_lossy().into_owned();
-            (format!("runs/{name}"), fs::read(&p).expect("run file"))
-        })
-        .collect();
-    out.sort();
-    for name in ["summary.csv", "campaign.json"] {
-        out.push((name.to_owned(), fs::read(dir.join(name)).expect(name)));
-    }
-    out
 }
 
 /// The run files written in a campaign folder, with their modification times.
@@ -126,15 +84,12 @@ fn a_campaign_whole_in_shards_merged_and_one_run_redone_are_the_same_runs() {
     let mut args = vec!["campaign", "merge", "-q", "-o", path(&merged)];
     args.extend(shards.iter().map(|s| path(s)));
     run_ok(&args);
-    let (whole_files, merged_files) = (files(&whole), files(&merged));
-    assert_eq!(whole_files.len(), 22);
-    for ((name, a), (other, b)) in whole_files.iter().zip(&merged_files) {
-        assert_eq!(name, other);
-        assert!(
-            a == b,
-            "{name} differs between the whole campaign and the merged shards"
-        );
-    }
+    assert_same_folders(
+        &whole,
+        &merged,
+        20,
+        "the whole campaign and its shards merged",
+    );
 
     // Interrupted after a few runs, then resumed: the runs written before
     // are kept as they were, and the folder ends as the whole campaign's.
@@ -161,11 +116,7 @@ fn a_campaign_whole_in_shards_merged_and_one_run_redone_are_the_same_runs() {
         );
         std::thread::sleep(Duration::from_millis(20));
     }
-    let signal = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .expect("kill runs");
-    assert!(signal.success());
+    send_signal(child.id(), "INT");
     let out = child.wait_with_output().expect("dfacs ends");
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(130), "{stderr}");
@@ -193,9 +144,11 @@ fn a_campaign_whole_in_shards_merged_and_one_run_redone_are_the_same_runs() {
     for (name, modified) in &before {
         assert_eq!(after.get(name), Some(modified), "{name} was flown again");
     }
-    assert!(
-        files(&resumed) == whole_files,
-        "the resumed folder differs from the whole campaign's"
+    assert_same_folders(
+        &whole,
+        &resumed,
+        20,
+        "the whole campaign and the resumed one",
     );
 
     // The worst run, redone alone from its index.

@@ -12,7 +12,8 @@ use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use common::path;
+use common::campaign::{assert_same_folders, campaign_in};
+use common::{dfacs_ok, path};
 
 const DFACS: &str = env!("CARGO_BIN_EXE_dfacs");
 const CLUSTER: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/slurm/cluster.sh");
@@ -35,22 +36,6 @@ fn slurm_installed() -> bool {
     })
 }
 
-fn summaries(dir: &Path) -> Vec<(String, Vec<u8>)> {
-    let mut names: Vec<String> = fs::read_dir(dir.join("runs"))
-        .expect("runs/")
-        .map(|e| format!("runs/{}", e.expect("entry").file_name().to_string_lossy()))
-        .collect();
-    names.sort();
-    names.extend(["summary.csv".to_owned(), "campaign.json".to_owned()]);
-    names
-        .into_iter()
-        .map(|n| {
-            let bytes = fs::read(dir.join(&n)).expect("a file");
-            (n, bytes)
-        })
-        .collect()
-}
-
 #[test]
 fn a_slurm_array_of_shards_merges_into_the_whole_campaign() {
     if !slurm_installed() {
@@ -64,17 +49,7 @@ fn a_slurm_array_of_shards_merges_into_the_whole_campaign() {
     let tmp = tempfile::tempdir().expect("tmp");
     let work = tmp.path().join("work");
     fs::create_dir_all(work.join("logs")).expect("work/logs");
-    let shipped = include_str!("../campaigns/taiji-closed-loop-hour.toml");
-    let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/taiji-closed-loop.toml");
-    let campaign = work.join("campaign.toml");
-    fs::write(
-        &campaign,
-        shipped.replace("runs = 200", "runs = 20").replace(
-            "scenario = \"../scenarios/taiji-closed-loop.toml\"",
-            &format!("scenario = {:?}", path(&scenario)),
-        ),
-    )
-    .expect("campaign written");
+    let campaign = campaign_in(&work, 20, |t| t);
 
     let cluster_dir = tmp.path().join("cluster");
     let started = Command::new(CLUSTER)
@@ -121,34 +96,16 @@ fn a_slurm_array_of_shards_merges_into_the_whole_campaign() {
     );
 
     let merged = work.join("merged");
-    let mut merge = Command::new(DFACS);
-    merge.args(["campaign", "merge", "-q", "-o", path(&merged)]);
-    for k in 0..4 {
-        merge.arg(work.join(format!("shards/{k}")));
-    }
-    let merge = merge.output().expect("dfacs runs");
-    assert!(
-        merge.status.success(),
-        "{}",
-        String::from_utf8_lossy(&merge.stderr)
-    );
+    let shards: Vec<PathBuf> = (0..4).map(|k| work.join(format!("shards/{k}"))).collect();
+    let mut merge = vec!["campaign", "merge", "-q", "-o", path(&merged)];
+    merge.extend(shards.iter().map(|s| path(s)));
+    dfacs_ok(&merge);
     let whole = work.join("whole");
-    let run = Command::new(DFACS)
-        .args(["campaign", "run", path(&campaign), "-q", "-o", path(&whole)])
-        .output()
-        .expect("dfacs runs");
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
+    dfacs_ok(&["campaign", "run", path(&campaign), "-q", "-o", path(&whole)]);
+    assert_same_folders(
+        &whole,
+        &merged,
+        20,
+        "Slurm's shards merged and the whole campaign",
     );
-    let (a, b) = (summaries(&whole), summaries(&merged));
-    assert_eq!(a.len(), 22);
-    for ((name, x), (other, y)) in a.iter().zip(&b) {
-        assert_eq!(name, other);
-        assert!(
-            x == y,
-            "{name} differs between Slurm's shards merged and the whole campaign"
-        );
-    }
 }

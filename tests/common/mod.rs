@@ -2,6 +2,7 @@
 //! vectors of f (tests/data/rhs-vectors.json) and block-scaled comparisons of f and of Jacobians.
 #![allow(dead_code)]
 
+pub mod campaign;
 pub mod dual;
 pub mod finite_difference;
 pub mod random;
@@ -301,6 +302,26 @@ pub fn dfacs(args: &[&str]) -> std::process::Output {
         .args(args)
         .output()
         .expect("dfacs runs")
+}
+
+/// Runs the `dfacs` program with `args`, which must succeed; its stdout.
+pub fn dfacs_ok(args: &[&str]) -> String {
+    let out = dfacs(args);
+    assert!(
+        out.status.success(),
+        "dfacs {args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+/// Sends `signal` (`INT`, `TERM`, ...) to process `pid`.
+pub fn send_signal(pid: u32, signal: &str) {
+    let sent = std::process::Command::new("kill")
+        .args([format!("-{signal}"), pid.to_string()])
+        .status()
+        .expect("kill runs");
+    assert!(sent.success(), "kill -{signal} {pid}");
 }
 
 /// Runs the `dfacs` program with `args` and `input` on its stdin.

@@ -8,7 +8,9 @@ use std::path::Path;
 
 use dfacs_analysis::compliance::Requirement;
 use dfacs_io::AXES;
-use dfacs_io::plots::asd::{MARGIN, draw_ticks, log_points, log_ticks, requirement_curve};
+use dfacs_io::plots::asd::{
+    MARGIN, asd_axes, draw_ticks, log_points, log_ticks, requirement_curve,
+};
 use dfacs_io::plots::{
     Drawable, PALETTE, PlotError, legend_strip, plot_error, prefix, tick_label, write_png_and_svg,
     y_range,
@@ -477,32 +479,7 @@ fn draw_axis<DB: DrawingBackend>(
         ));
     }
     let body = legend_strip(&body, &entries)?;
-    let mut chart = ChartBuilder::on(&body)
-        .margin(12)
-        .margin_right(25)
-        .x_label_area_size(50)
-        .y_label_area_size(100)
-        .build_cartesian_2d(x.0..x.1, y.0..y.1)
-        .map_err(plot_error)?;
-    chart
-        .configure_mesh()
-        .disable_mesh()
-        .x_labels(0)
-        .y_labels(0)
-        .x_desc("frequency [Hz]")
-        .y_desc("ASD [m/s²/√Hz]")
-        .axis_desc_style(("sans-serif", 16))
-        .draw()
-        .map_err(plot_error)?;
-    if let Some(f) = lowest {
-        chart
-            .draw_series(std::iter::once(Rectangle::new(
-                [(low.log10(), y.0), (f.log10(), y.1)],
-                UNRESOLVED.mix(0.5).filled(),
-            )))
-            .map_err(plot_error)?;
-    }
-    draw_ticks(&body, &mut chart, &log_ticks(x), &log_ticks(y))?;
+    let mut chart = asd_axes(&body, x, y)?;
     for line in lines.iter().skip(worst) {
         chart
             .draw_series(LineSeries::new(line.iter().copied(), OTHER_RUNS))

@@ -65,6 +65,36 @@ pub fn log_ticks((lo, hi): (f64, f64)) -> Vec<(f64, String)> {
         .collect()
 }
 
+/// The log-log axes of an ASD over `body`: frequency [Hz] on x, the
+/// acceleration ASD on y, both spans given in log10, with their decade
+/// ticks and grid.
+pub fn asd_axes<'a, DB: DrawingBackend>(
+    body: &'a DrawingArea<DB, Shift>,
+    x: (f64, f64),
+    y: (f64, f64),
+) -> Result<Chart<'a, DB>, PlotError> {
+    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| PlotError(e.to_string());
+    let mut chart = ChartBuilder::on(body)
+        .margin(12)
+        .margin_right(25)
+        .x_label_area_size(50)
+        .y_label_area_size(100)
+        .build_cartesian_2d(x.0..x.1, y.0..y.1)
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_labels(0)
+        .y_labels(0)
+        .x_desc("frequency [Hz]")
+        .y_desc("ASD [m/s²/√Hz]")
+        .axis_desc_style(("sans-serif", 16))
+        .draw()
+        .map_err(err)?;
+    draw_ticks(body, &mut chart, &log_ticks(x), &log_ticks(y))?;
+    Ok(chart)
+}
+
 /// Draws ticks placed by hand (as [`log_ticks`] gives them) on `chart`,
 /// which `body` holds: a grid line across the plotting area at each, its
 /// label a little below the x axis or left of the y axis. Either list may
@@ -175,24 +205,7 @@ fn draw_axis<DB: DrawingBackend>(
         .map(|(label, style, _)| ((*label).to_owned(), *style))
         .collect();
     let body = legend_strip(&body, &entries)?;
-    let mut chart = ChartBuilder::on(&body)
-        .margin(12)
-        .margin_right(25)
-        .x_label_area_size(50)
-        .y_label_area_size(100)
-        .build_cartesian_2d(x.0..x.1, y_lo..y_hi)
-        .map_err(err)?;
-    chart
-        .configure_mesh()
-        .disable_mesh()
-        .x_labels(0)
-        .y_labels(0)
-        .x_desc("frequency [Hz]")
-        .y_desc("ASD [m/s²/√Hz]")
-        .axis_desc_style(("sans-serif", 16))
-        .draw()
-        .map_err(err)?;
-    draw_ticks(&body, &mut chart, &log_ticks(x), &log_ticks((y_lo, y_hi)))?;
+    let mut chart = asd_axes(&body, x, (y_lo, y_hi))?;
     for (label, style, points) in &series {
         for run in inside(points, (y_lo, y_hi)) {
             chart
