@@ -53,6 +53,13 @@ fn a_campaign_whole_in_shards_merged_and_one_run_redone_are_the_same_runs() {
     let report = run_ok(&["campaign", "run", file, "-o", path(&whole), "--jobs", "2"]);
     assert!(report.contains("of 20 runs pass"), "{report}");
 
+    let one_thread = |dir: &Path| {
+        let dir = path(dir).to_owned();
+        ["campaign", "run", file, "-q", "--jobs", "1", "-o"]
+            .map(str::to_owned)
+            .into_iter()
+            .chain([dir])
+    };
     // Four shards in parallel processes, as a batch system's array runs them.
     let shards: Vec<PathBuf> = (0..4)
         .map(|k| tmp.path().join(format!("shard{k}")))
@@ -62,16 +69,7 @@ fn a_campaign_whole_in_shards_merged_and_one_run_redone_are_the_same_runs() {
         .enumerate()
         .map(|(k, dir)| {
             Command::new(DFACS)
-                .args([
-                    "campaign",
-                    "run",
-                    file,
-                    "-q",
-                    "--jobs",
-                    "1",
-                    "-o",
-                    path(dir),
-                ])
+                .args(one_thread(dir))
                 .arg(format!("--shard={k}/4"))
                 .spawn()
                 .expect("a shard starts")
@@ -95,16 +93,7 @@ fn a_campaign_whole_in_shards_merged_and_one_run_redone_are_the_same_runs() {
     // are kept as they were, and the folder ends as the whole campaign's.
     let resumed = tmp.path().join("resumed");
     let child = common::with_default_signals(&mut Command::new(DFACS))
-        .args([
-            "campaign",
-            "run",
-            file,
-            "-q",
-            "--jobs",
-            "1",
-            "-o",
-            path(&resumed),
-        ])
+        .args(one_thread(&resumed))
         .stderr(Stdio::piped())
         .spawn()
         .expect("dfacs starts");
