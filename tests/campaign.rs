@@ -303,3 +303,57 @@ fn dispersions_that_break_their_parameter_or_unit_are_refused_before_any_run() {
         assert!(!out.exists(), "{needle}: no folder is made");
     }
 }
+
+#[test]
+fn a_changed_controller_file_is_another_campaign() {
+    let tmp = tempfile::tempdir().expect("tmp");
+    let d = tmp.path();
+    // An LQG written out by a short run, then flown from its file.
+    let lqg = |drag_free: &str, out: &str| {
+        let shipped = include_str!("../scenarios/taiji-closed-loop.toml")
+            .replace("span = 86400.0", "span = 60.0")
+            .replace("drag_free = 2.0", drag_free);
+        fs::write(d.join("lqg.toml"), shipped).expect("written");
+        common::simulate_into(&d.join("lqg.toml"), &d.join(out));
+        fs::copy(d.join(out).join("controller.npz"), d.join("controller.npz")).expect("copied");
+    };
+    lqg("drag_free = 2.0", "first");
+    let flown = common::closed_loop_with(
+        "[controller]\ntype = \"state-space\"\nfile = \"controller.npz\"\ncomputation_delay = 1",
+        600.0,
+    );
+    fs::write(d.join("file.toml"), flown).expect("written");
+    let campaign = d.join("campaign.toml");
+    fs::write(
+        &campaign,
+        "name = \"file\"\nscenario = \"file.toml\"\nruns = 2\nseed = 1\n\n[[dispersion]]\n\
+         target = \"noise.seed\"\ndistribution = \"seed\"\n",
+    )
+    .expect("written");
+    let out = d.join("out");
+    run_ok(&["campaign", "run", path(&campaign), "-q", "-o", path(&out)]);
+    run_ok(&[
+        "campaign",
+        "run",
+        path(&campaign),
+        "-q",
+        "--resume",
+        "-o",
+        path(&out),
+    ]);
+    lqg("drag_free = 1.0", "second");
+    let resumed = refused(&[
+        "campaign",
+        "run",
+        path(&campaign),
+        "--resume",
+        "-o",
+        path(&out),
+    ]);
+    assert_refusal(
+        resumed,
+        2,
+        "holds another campaign or shard",
+        "a new controller file",
+    );
+}

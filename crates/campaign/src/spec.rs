@@ -3,11 +3,13 @@
 //! what it disperses (its unit, its size and the parameter's
 //! admissibility rule).
 
+use std::io::Read;
 use std::path::{Path, PathBuf};
 
 use dfacs_core::blocks::{self, Block, Kind};
 use dfacs_core::params::{DECLARED, Rule};
 use dfacs_core::state::{NU, NW, NX};
+use dfacs_io::controller_file::MAX_CONTROLLER_BYTES;
 use dfacs_io::input::read_text;
 use dfacs_io::loop_spec::RequirementSpec;
 use dfacs_io::params::ParamsJson;
@@ -137,8 +139,8 @@ pub struct Campaign {
     pub seed: u64,
     pub design: DesignModel,
     pub dispersions: Vec<Dispersion>,
-    /// SHA-256 of the campaign file's and of the scenario file's bytes,
-    /// hex: what identifies its folders.
+    /// SHA-256 of the campaign file's bytes and of the scenario's (with
+    /// the controller file it names), hex: what identifies its folders.
     pub campaign_sha256: String,
     pub scenario_sha256: String,
     /// The base scenario's path and the folder its own paths are found from.
@@ -164,11 +166,32 @@ const RESIDUAL_VALUES: f64 = 13.0;
 /// The default bound on the memory of the runs flown at once [bytes].
 pub const DEFAULT_MEMORY_BYTES: f64 = 8e9;
 
-fn sha256_hex(bytes: &[u8]) -> String {
-    Sha256::digest(bytes)
-        .iter()
-        .map(|b| format!("{b:02x}"))
-        .collect()
+fn hex(digest: &[u8]) -> String {
+    digest.iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// SHA-256 of the scenario's bytes and of the controller file it names
+/// (found from `folder`), so that a folder's identity changes with either.
+fn scenario_sha256(
+    text: &str,
+    scenario: &Scenario,
+    folder: &Path,
+) -> Result<String, CampaignError> {
+    let mut digest = Sha256::new();
+    digest.update(text.as_bytes());
+    if let Some(file) = scenario.controller.as_ref().and_then(|c| c.file.as_ref()) {
+        let path = folder.join(file);
+        let fail = |e: std::io::Error| {
+            CampaignError::Input(format!("cannot read {}: {e}", path.display()))
+        };
+        let mut bytes = Vec::new();
+        std::fs::File::open(&path)
+            .and_then(|f| f.take(MAX_CONTROLLER_BYTES + 1).read_to_end(&mut bytes))
+            .map_err(fail)?;
+        digest.update(b"\0controller file\0");
+        digest.update(&bytes);
+    }
+    Ok(hex(&digest.finalize()))
 }
 
 impl Campaign {
@@ -279,8 +302,8 @@ impl Campaign {
             seed: file.seed,
             design: file.design,
             dispersions,
-            campaign_sha256: sha256_hex(text.as_bytes()),
-            scenario_sha256: sha256_hex(scenario_text.as_bytes()),
+            campaign_sha256: hex(&Sha256::digest(text.as_bytes())),
+            scenario_sha256: scenario_sha256(&scenario_text, &scenario, &scenario_folder)?,
             scenario_origin,
             scenario_folder,
             base,
