@@ -30,7 +30,7 @@ pub enum CampaignCommand {
 pub struct RunArgs {
     /// The campaign file (TOML).
     pub campaign: PathBuf,
-    /// The campaign folder [default: campaigns/NAME, NAME from the file].
+    /// The campaign folder [default: runs/NAME, NAME from the file].
     #[arg(long, short)]
     pub output: Option<PathBuf>,
     /// Finish a campaign folder this campaign started: its finished runs
@@ -95,7 +95,7 @@ fn fly(args: &RunArgs) -> Result<(), Failure> {
     let dir = args
         .output
         .clone()
-        .unwrap_or_else(|| Path::new("campaigns").join(&campaign.name));
+        .unwrap_or_else(|| Path::new("runs").join(crate::simulate::folder_name(&campaign.name)));
     let jobs = if args.jobs == 0 {
         std::thread::available_parallelism().map_or(1, usize::from)
     } else {

@@ -431,7 +431,7 @@ fn sample_log(
 }
 
 /// A folder name from a scenario name: letters, digits, `-`, `_`, `.`.
-fn folder_name(name: &str) -> String {
+pub(crate) fn folder_name(name: &str) -> String {
     let clean: String = name
         .chars()
         .map(|c| {
