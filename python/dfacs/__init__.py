@@ -349,12 +349,12 @@ def campaign(
     try:
         futures = client.map(_fly_one, [path] * len(pending), pending, pure=False)
         for future in as_completed(futures):
-            _dfacs.campaign_record(path, out, future.result())
+            _dfacs.campaign_record(out, future.result())
     finally:
         if own is not None:
             own[1].close()
             own[0].close()
-    _dfacs.campaign_summarise(path, out)
+    _dfacs.campaign_summarise(out)
     with open(os.path.join(out, "campaign.json"), encoding="utf-8") as f:
         return json.load(f)
 

@@ -379,7 +379,8 @@ fn run_scenario(
     let (resolved, inputs) = scenario
         .resolve(origin, folder)
         .map_err(|e| e.to_string())?;
-    let ready = ScenarioRun::new(&resolved, inputs, origin)?;
+    // The package returns no residuals: they are not logged.
+    let ready = ScenarioRun::new(&resolved, inputs, origin)?.without_residuals();
     let started = std::time::Instant::now();
     let FlownRun { outcome, flown, .. } = ready.fly(&mut |_| {}, stop, None);
     let wall = started.elapsed();
@@ -629,37 +630,34 @@ fn campaign_run(py: Python<'_>, path: &str, index: u64) -> PyResult<String> {
 /// its runs not yet finished.
 #[pyfunction]
 fn campaign_pending(path: &str, output: &str, resume: bool) -> PyResult<Vec<u64>> {
-    let folder = campaign_folder(path, output, resume)?;
+    let campaign = Campaign::load(std::path::Path::new(path)).map_err(value_error)?;
+    let folder = CampaignFolder::open(
+        std::path::Path::new(output),
+        Identity::of(&campaign, None, None),
+        resume,
+    )
+    .map_err(value_error)?;
     Ok(folder.pending())
 }
 
-/// Writes one run's record (`campaign_run`'s text) into `output`.
+/// Writes one run's record (`campaign_run`'s text) into the campaign
+/// folder `output` (`campaign_pending` took it).
 #[pyfunction]
-fn campaign_record(path: &str, output: &str, record: &str) -> PyResult<()> {
+fn campaign_record(output: &str, record: &str) -> PyResult<()> {
     let run: CampaignRun = serde_json::from_str(record).map_err(value_error)?;
-    campaign_folder(path, output, true)?
-        .record(&run)
+    CampaignFolder::reopen(std::path::Path::new(output))
+        .and_then(|folder| folder.record(&run))
         .map_err(value_error)
 }
 
 /// Writes `output`'s summary (every run being in); returns its lines.
 #[pyfunction]
-fn campaign_summarise(path: &str, output: &str) -> PyResult<String> {
-    let folder = campaign_folder(path, output, true)?;
+fn campaign_summarise(output: &str) -> PyResult<String> {
+    let folder = CampaignFolder::reopen(std::path::Path::new(output)).map_err(value_error)?;
     if let Some(i) = folder.pending().first() {
         return Err(value_error(format!("run {i} of {output} is not finished")));
     }
     folder.summarise().map_err(value_error)
-}
-
-fn campaign_folder(path: &str, output: &str, resume: bool) -> PyResult<CampaignFolder> {
-    let campaign = Campaign::load(std::path::Path::new(path)).map_err(value_error)?;
-    CampaignFolder::open(
-        std::path::Path::new(output),
-        Identity::of(&campaign, None, None),
-        resume,
-    )
-    .map_err(value_error)
 }
 
 #[pymodule]

@@ -135,6 +135,19 @@ fn at(dir: &Path) -> impl Fn(io::Error) -> CampaignError + '_ {
     move |e| CampaignError::Io(format!("{}: {e}", dir.display()))
 }
 
+/// The advisory lock on `dir`, held by one campaign process at a time.
+fn lock(dir: &Path) -> Result<File, CampaignError> {
+    let lock = File::open(dir).map_err(at(dir))?;
+    lock.try_lock().map_err(|e| match e {
+        fs::TryLockError::WouldBlock => CampaignError::Input(format!(
+            "{} is in use by another campaign process",
+            dir.display()
+        )),
+        fs::TryLockError::Error(e) => at(dir)(e),
+    })?;
+    Ok(lock)
+}
+
 fn write_json(path: &Path, value: &impl Serialize) -> io::Result<()> {
     write_atomic(path, |out| {
         serde_json::to_writer_pretty(&mut *out, value).map_err(io::Error::other)?;
@@ -154,14 +167,7 @@ impl CampaignFolder {
     /// `resume`, one holding the same campaign and shard.
     pub fn open(dir: &Path, identity: Identity, resume: bool) -> Result<Self, CampaignError> {
         fs::create_dir_all(dir.join(RUNS)).map_err(at(dir))?;
-        let lock = File::open(dir).map_err(at(dir))?;
-        lock.try_lock().map_err(|e| match e {
-            fs::TryLockError::WouldBlock => CampaignError::Input(format!(
-                "{} is in use by another campaign process",
-                dir.display()
-            )),
-            fs::TryLockError::Error(e) => at(dir)(e),
-        })?;
+        let lock = lock(dir)?;
         let identity_path = dir.join(IDENTITY);
         if identity_path.exists() {
             let found: Identity = read_json(&identity_path)?;
@@ -208,6 +214,17 @@ impl CampaignFolder {
         Ok(Self {
             dir: dir.to_path_buf(),
             identity,
+            _lock: lock,
+        })
+    }
+
+    /// Takes a folder a campaign was started in, as its `identity.json`
+    /// says (to record runs flown elsewhere, or summarise).
+    pub fn reopen(dir: &Path) -> Result<Self, CampaignError> {
+        let lock = lock(dir)?;
+        Ok(Self {
+            dir: dir.to_path_buf(),
+            identity: read_json(&dir.join(IDENTITY))?,
             _lock: lock,
         })
     }

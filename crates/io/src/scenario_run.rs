@@ -21,6 +21,8 @@ pub struct ScenarioRun<'a> {
     control: ControlInput,
     /// The loop behind a `[controller]`.
     pub flown: Option<FlownLoop>,
+    /// Whether a flown loop's residual accelerations are logged.
+    residuals: bool,
 }
 
 /// What a flown scenario leaves.
@@ -28,7 +30,7 @@ pub struct FlownRun {
     pub outcome: Outcome,
     pub flown: Option<FlownLoop>,
     /// A flown loop's residual accelerations at every control sample
-    /// (empty without one).
+    /// (empty without one, or where not asked for).
     pub residual: ResidualLog,
     /// A `[controller]` run's requirement.
     pub judged: Option<Judged>,
@@ -51,7 +53,17 @@ impl<'a> ScenarioRun<'a> {
             inputs,
             control,
             flown,
+            residuals: true,
         })
+    }
+
+    /// The run without the residual log (a loop's 13 values per control
+    /// sample, 90 MB for a day), for a caller that does not read it.
+    pub fn without_residuals(self) -> Self {
+        Self {
+            residuals: false,
+            ..self
+        }
     }
 
     /// The control samples of the span, bounded above (a log's room).
@@ -64,24 +76,28 @@ impl<'a> ScenarioRun<'a> {
 
     /// Flies the span, reporting the time reached to `progress` and
     /// stopping after the step at which `stop` is found set; `also` sees
-    /// every control sample after the residual log.
+    /// every control sample of a flown loop, after the residual log.
     pub fn fly(
         self,
         progress: &mut dyn FnMut(f64),
         stop: &AtomicBool,
         mut also: Option<&mut dyn FnMut(&Sample<'_>)>,
     ) -> FlownRun {
-        let samples = self.samples();
+        let samples = if self.residuals { self.samples() } else { 0 };
         let Self {
             resolved,
             mut inputs,
             control,
             flown,
+            residuals,
         } = self;
         let mut residual = ResidualLog::with_capacity(samples);
         let params = &resolved.params;
+        let watched = flown.is_some() && (residuals || also.is_some());
         let mut log_sample = |s: &Sample<'_>| {
-            residual.record(s, params);
+            if residuals {
+                residual.record(s, params);
+            }
             if let Some(also) = also.as_mut() {
                 also(s);
             }
@@ -95,9 +111,7 @@ impl<'a> ScenarioRun<'a> {
             control,
             disturbances: &inputs.disturbances,
             noise: inputs.noise.as_mut().map(|n| n as &mut dyn SampledNoise),
-            on_sample: flown
-                .is_some()
-                .then_some(&mut log_sample as &mut dyn FnMut(&Sample<'_>)),
+            on_sample: watched.then_some(&mut log_sample as &mut dyn FnMut(&Sample<'_>)),
             record_inputs: true,
         };
         let outcome = simulate_until(sim, progress, stop);
