@@ -11,7 +11,7 @@ use sha2::{Digest, Sha256};
 
 use dfacs_core::params::Rule;
 
-use crate::spec::{Campaign, DesignModel, Dispersion, Distribution};
+use crate::spec::{Campaign, Dispersion, Distribution};
 
 /// Most draws a truncated normal may take before it is refused (a
 /// truncation that keeps less than about 1e-3 of the distribution).
@@ -145,27 +145,6 @@ impl Campaign {
             let v = d.draw(self.seed, index)?;
             let seed = matches!(d.distribution, Distribution::Seed);
             d.path.set(&mut doc, d.as_json(&v), !seed)?;
-            // The design model keeps the base's value of each dispersed
-            // parameter, unless the scenario's [design] gives its own.
-            if self.design == DesignModel::Nominal
-                && d.path
-                    .0
-                    .first()
-                    .is_some_and(|s| *s == crate::target::Segment::Key("params".to_owned()))
-            {
-                let mut design = d.path.clone();
-                design
-                    .0
-                    .insert(0, crate::target::Segment::Key("design".to_owned()));
-                if design.get_from(&self.base, 0).is_none() {
-                    let nominal = d
-                        .path
-                        .get_from(&self.base_params, 1)
-                        .cloned()
-                        .unwrap_or(Value::Null);
-                    design.set(&mut doc, nominal, true)?;
-                }
-            }
             drawn.push(v);
         }
         Ok((drawn, doc))

@@ -13,7 +13,7 @@ use dfacs_io::controller_file::MAX_CONTROLLER_BYTES;
 use dfacs_io::input::read_text;
 use dfacs_io::loop_spec::RequirementSpec;
 use dfacs_io::params::ParamsJson;
-use dfacs_io::scenario::{MAX_SCENARIO_BYTES, Scenario};
+use dfacs_io::scenario::{MAX_SCENARIO_BYTES, Resolved, RunInputs, Scenario};
 use dfacs_io::scenario_run::ScenarioRun;
 use serde::Deserialize;
 use serde_json::Value;
@@ -146,13 +146,12 @@ pub struct Campaign {
     /// The base scenario's path and the folder its own paths are found from.
     pub scenario_origin: String,
     pub scenario_folder: PathBuf,
-    /// The base scenario, span replaced, as a JSON document.
+    /// The base scenario as a JSON document: its span replaced, and with
+    /// `design = "nominal"` the base values of the dispersed parameters in
+    /// `[design] params`.
     pub base: Value,
     /// The base's parameters, complete, as `[params]` writes them.
     pub base_params: Value,
-    /// What one run holds in memory while it flies, estimated from run 0:
-    /// its residual log and its history [bytes].
-    pub run_bytes: f64,
     /// The most the runs flown at once may hold [bytes].
     pub memory_bytes: f64,
     /// The base's requirement, as its scenario gives it.
@@ -195,14 +194,38 @@ fn scenario_sha256(
 }
 
 impl Campaign {
-    /// How many runs may fly at once within `memory_bytes`; refused where
-    /// `jobs` would hold more.
-    pub fn check_jobs(&self, jobs: usize) -> Result<(), CampaignError> {
+    /// Run 0 resolved: its scenario, or why it is refused.
+    fn run_zero(&self) -> Result<(Resolved, RunInputs), CampaignError> {
+        let bad = |m: String| CampaignError::Input(format!("{}: dispersion: {m}", self.origin));
+        let (_, doc) = self.scenario(0).map_err(bad)?;
+        Scenario::from_json(&doc.to_string(), &self.scenario_origin)
+            .and_then(|s| s.resolve(&self.scenario_origin, &self.scenario_folder))
+            .map_err(|e| bad(format!("run 0's scenario is refused: {e}")))
+    }
+
+    /// What one run holds in memory while it flies, from run 0 with its
+    /// loop built (its LQG designed): the residual log and the history
+    /// [bytes].
+    fn run_bytes(&self) -> Result<f64, CampaignError> {
+        let (resolved, inputs) = self.run_zero()?;
+        let ready = ScenarioRun::new(&resolved, inputs, &self.scenario_origin)
+            .map_err(|e| CampaignError::Input(format!("{}: scenario: {e}", self.origin)))?;
+        let width = ready.flown.as_ref().map_or(0, |f| f.telemetry.width());
         #[allow(clippy::cast_precision_loss)]
-        let need = self.run_bytes * jobs as f64;
+        let (samples, values) = (ready.samples() as f64, (1 + NX + NU + NW + width) as f64);
+        let rows = (resolved.span / resolved.output_interval).ceil() + 1.0;
+        Ok(8.0 * (samples * RESIDUAL_VALUES + rows * values))
+    }
+
+    /// That `jobs` runs flown at once stay within `memory_bytes`; run 0's
+    /// loop is built for it, so a design that fails is refused here too.
+    pub fn check_jobs(&self, jobs: usize) -> Result<(), CampaignError> {
+        let run_bytes = self.run_bytes()?;
+        #[allow(clippy::cast_precision_loss)]
+        let need = run_bytes * jobs as f64;
         if need > self.memory_bytes {
             #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
-            let fit = (self.memory_bytes / self.run_bytes).floor() as usize;
+            let fit = (self.memory_bytes / run_bytes).floor() as usize;
             let advice = match fit {
                 0 => "raise memory_bytes".to_owned(),
                 fit => format!("fly at most {fit} at once (--jobs) or raise memory_bytes"),
@@ -210,7 +233,7 @@ impl Campaign {
             return Err(CampaignError::Input(format!(
                 "{}: {jobs} runs at once hold about {need:.2e} bytes ({:.2e} each), more than \
                  memory_bytes = {:e}; {advice}",
-                self.origin, self.run_bytes, self.memory_bytes
+                self.origin, run_bytes, self.memory_bytes
             )));
         }
         Ok(())
@@ -295,7 +318,10 @@ impl Campaign {
             }
             dispersions.push(checked);
         }
-        let mut campaign = Self {
+        if file.design == DesignModel::Nominal {
+            design_on_nominal(&mut base, &base_params, &dispersions)?;
+        }
+        let campaign = Self {
             name: file.name,
             origin: origin.clone(),
             runs: file.runs,
@@ -308,26 +334,42 @@ impl Campaign {
             scenario_folder,
             base,
             base_params,
-            run_bytes: 0.0,
             memory_bytes: file.memory_bytes.unwrap_or(DEFAULT_MEMORY_BYTES),
             requirement,
         };
-        // Run 0 resolved: a target the scenario cannot take (a seed of a
-        // table it lacks) is refused before any run.
-        let (_, doc) = campaign.scenario(0).map_err(|m| bad("dispersion", m))?;
-        let (resolved, inputs) = Scenario::from_json(&doc.to_string(), &campaign.scenario_origin)
-            .and_then(|s| s.resolve(&campaign.scenario_origin, &campaign.scenario_folder))
-            .map_err(|e| bad("dispersion", format!("run 0's scenario is refused: {e}")))?;
-        // Its loop built: what one run holds in memory.
-        let ready = ScenarioRun::new(&resolved, inputs, &campaign.scenario_origin)
-            .map_err(|e| bad("scenario", e))?;
-        let width = ready.flown.as_ref().map_or(0, |f| f.telemetry.width());
-        #[allow(clippy::cast_precision_loss)]
-        let (samples, values) = (ready.samples() as f64, (1 + NX + NU + NW + width) as f64);
-        let rows = (resolved.span / resolved.output_interval).ceil() + 1.0;
-        campaign.run_bytes = 8.0 * (samples * RESIDUAL_VALUES + rows * values);
+        // A target the scenario cannot take (a seed of a table it lacks)
+        // is refused before any run.
+        campaign.run_zero()?;
         Ok(campaign)
     }
+}
+
+/// Writes into `base`'s `[design] params` the base value of each
+/// dispersed parameter the scenario's `[design]` does not give itself, so
+/// that every run's LQG is designed on the nominal model.
+fn design_on_nominal(
+    base: &mut Value,
+    base_params: &Value,
+    dispersions: &[Dispersion],
+) -> Result<(), CampaignError> {
+    for d in dispersions
+        .iter()
+        .filter(|d| d.path.root() == Some("params"))
+    {
+        let mut design = d.path.clone();
+        design.0.insert(0, Segment::Key("design".to_owned()));
+        if design.get_from(base, 0).is_none() {
+            let nominal = d
+                .path
+                .get_from(base_params, 1)
+                .cloned()
+                .unwrap_or(Value::Null);
+            design
+                .set(base, nominal, true)
+                .map_err(|m| CampaignError::Input(format!("{}: {m}", d.target)))?;
+        }
+    }
+    Ok(())
 }
 
 fn read_file(path: &Path) -> Result<String, CampaignError> {
@@ -371,8 +413,8 @@ fn initial_entry(name: &str) -> Option<(usize, &'static str)> {
 }
 
 fn classify(path: &TargetPath) -> Result<Target, String> {
-    match path.0.first() {
-        Some(Segment::Key(k)) if k == "params" => {
+    match path.root() {
+        Some("params") => {
             let block = param_block(path).ok_or_else(|| {
                 "names no parameter block (a plain block `params.m_S`, or a group member \
                  `params.assemblies[0].k_p`, 0-based)"
@@ -391,7 +433,7 @@ fn classify(path: &TargetPath) -> Result<Target, String> {
                 .map_or(Rule::Finite, |d| d.rule);
             Ok(Target::Param(block, rule))
         }
-        Some(Segment::Key(k)) if k == "initial" => match path.0.as_slice() {
+        Some("initial") => match path.0.as_slice() {
             [_, Segment::Key(name)] => {
                 let (len, unit) = initial_entry(name).ok_or_else(|| {
                     format!("`{name}` is no [initial] entry (a block of x or a rotation vector)")
@@ -436,8 +478,8 @@ fn per_entry(v: &PerEntry, len: usize, what: &str) -> Result<Vec<f64>, String> {
 /// The base value at `path` (a parameter's resolved value, an initial
 /// offset's or zero), per entry.
 fn base_value(path: &TargetPath, base: &Value, base_params: &Value, len: usize) -> Vec<f64> {
-    let found = match path.0.first() {
-        Some(Segment::Key(k)) if k == "params" => path.get_from(base_params, 1),
+    let found = match path.root() {
+        Some("params") => path.get_from(base_params, 1),
         _ => path.get_from(base, 0),
     };
     match found {

@@ -46,6 +46,14 @@ impl Path {
         Ok(Self(segments))
     }
 
+    /// The table the path starts in (`params`, `initial`, `noise`, ...).
+    pub fn root(&self) -> Option<&str> {
+        match self.0.first() {
+            Some(Segment::Key(k) | Segment::Index(k, _)) => Some(k),
+            None => None,
+        }
+    }
+
     /// The value at this path in `doc`, its first `skip` segments left out.
     pub fn get_from<'a>(&self, doc: &'a Value, skip: usize) -> Option<&'a Value> {
         self.0.iter().skip(skip).try_fold(doc, |at, s| match s {
