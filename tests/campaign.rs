@@ -20,12 +20,7 @@ use common::{assert_refusal, dfacs_ok as run_ok, path, send_signal};
 const DFACS: &str = env!("CARGO_BIN_EXE_dfacs");
 
 fn refused(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(DFACS).args(args).output().expect("dfacs runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
+    common::outcome(common::dfacs(args))
 }
 
 /// The run files written in a campaign folder, with their modification times.

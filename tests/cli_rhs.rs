@@ -12,12 +12,7 @@ use serde_json::{Value, json};
 
 /// Runs `dfacs rhs` on `input`; returns (exit code, stdout, stderr).
 fn run(input: &str) -> (i32, String, String) {
-    let out = common::dfacs_with_stdin(&["rhs"], input);
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
+    common::outcome(common::dfacs_with_stdin(&["rhs"], input))
 }
 
 fn nominal_x() -> Vec<f64> {

@@ -304,6 +304,16 @@ pub fn dfacs(args: &[&str]) -> std::process::Output {
         .expect("dfacs runs")
 }
 
+/// A finished program's (exit status, stdout, stderr), as
+/// [`assert_refusal`] takes them; -1 for a run ended by a signal.
+pub fn outcome(out: std::process::Output) -> (i32, String, String) {
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
 /// Runs the `dfacs` program with `args`, which must succeed; its stdout.
 pub fn dfacs_ok(args: &[&str]) -> String {
     let out = dfacs(args);
