@@ -35,17 +35,17 @@ const OTHER_RUNS: RGBColor = RGBColor(200, 200, 200);
 const UNRESOLVED: RGBColor = RGBColor(225, 215, 160);
 
 /// Writes `metrics` and `worst-asd` (`.png` and `.svg`) into `dir` from
-/// `runs`, the requirement's curve drawn where `requirement` gives it (a
-/// merge knows only the band `identity` holds); returns the stems
+/// `runs`, against the requirement `identity` records; returns the stems
 /// written, leaving out a figure with nothing to draw (no finished run,
 /// no metric that varies).
 pub fn write(
     dir: &Path,
     identity: &Identity,
     runs: &BTreeMap<u64, CampaignRun>,
-    requirement: Option<&Requirement>,
 ) -> Result<Vec<String>, PlotError> {
     let list: Vec<&CampaignRun> = runs.values().collect();
+    let requirement = identity.requirement.build().ok().map(|j| j.requirement);
+    let requirement = requirement.as_ref();
     let mut stems = Vec::new();
     let metrics = MetricsFigure::new(identity, &list);
     if !metrics.panels.is_empty() {
@@ -581,8 +581,7 @@ mod tests {
         }))
         .unwrap();
         let dir = tempfile::tempdir().unwrap();
-        let requirement = Requirement::tm_acceleration();
-        let stems = write(dir.path(), &identity, &runs, Some(&requirement)).unwrap();
+        let stems = write(dir.path(), &identity, &runs).unwrap();
         assert_eq!(stems, ["metrics", "worst-asd"]);
         for file in [
             "metrics.png",

@@ -63,7 +63,7 @@ pub struct CampaignRun {
 }
 
 impl CampaignRun {
-    /// A run that did not finish, judged a failure.
+    /// Whether the run passes; one that did not finish does not.
     pub fn passes(&self) -> bool {
         self.metrics.as_ref().is_some_and(|m| m.pass)
     }

@@ -326,9 +326,7 @@ pub fn write(
         writeln!(out)
     })
     .map_err(io_at)?;
-    // The requirement as the folder records it: a merge draws it too.
-    let requirement = identity.requirement.build().ok().map(|j| j.requirement);
-    let figures = crate::figures::write(dir, identity, runs, requirement.as_ref())
+    let figures = crate::figures::write(dir, identity, runs)
         .map_err(|e| CampaignError::Io(format!("{}: {e}", dir.display())))?;
     Ok(brief(&summary, &figures))
 }
