@@ -3,14 +3,13 @@
 use core::fmt;
 use std::path::{Path, PathBuf};
 
-use dfacs_analysis::control::sensors::Sensors;
-use dfacs_analysis::linear::discrete::{self, Discrete};
-use dfacs_analysis::linear::modes::{self, Behaviour, Mode};
-use dfacs_analysis::linear::{Linearization, OperatingPoint, Signal, linearize};
+use dfacs_analysis::linear::discrete::Discrete;
+use dfacs_analysis::linear::modes::{Behaviour, Mode};
+use dfacs_analysis::linear::{Linearization, Signal};
 use dfacs_core::params::Params;
-use dfacs_io::linear::{self as export, Sensing};
+use dfacs_io::linear as export;
 use dfacs_io::output;
-use dfacs_io::scenario::Law;
+use dfacs_run::{LinearModel, Source};
 
 use crate::failure::Failure;
 
@@ -38,36 +37,6 @@ pub struct LinearizeArgs {
     /// `[params]`) rather than its truth.
     #[arg(long)]
     pub design: bool,
-}
-
-/// A scenario's sensors and computation delay.
-type Loop = (Sensors, usize);
-
-/// The parameters of the scenario at `path` (applied to the Taiji default
-/// and validated; its `[design.params]` over them with `design`), and the
-/// sensors and delays of its `[controller]`, if it has one.
-fn load(path: &Path, design: bool) -> Result<(Params<f64>, Option<Loop>), Failure> {
-    let (origin, scenario) = crate::simulate::read(Some(path))?;
-    let params = scenario
-        .params
-        .apply(&Params::taiji())
-        .map_err(|e| Failure::input(format!("{origin}: params: {e}")))?;
-    if scenario.controller.is_none() {
-        if design {
-            return Err(Failure::input(format!(
-                "--design: {origin} has no [controller] to design"
-            )));
-        }
-        return Ok((params, None));
-    }
-    let (_, inputs) = scenario
-        .resolve(&origin, crate::simulate::folder_of(Some(path)))
-        .map_err(|e| Failure::input(e.to_string()))?;
-    let Law::Loop(spec) = inputs.law else {
-        return Ok((params, None));
-    };
-    let params = if design { spec.design_params } else { params };
-    Ok((params, Some((spec.sensors, spec.computation_delay))))
 }
 
 /// Writes one file of the output folder.
@@ -99,38 +68,23 @@ fn compute(args: &LinearizeArgs) -> Result<Report, Failure> {
     std::fs::create_dir_all(&args.output)
         .and_then(|()| output::check_writable(&args.output.join("linear.json")))
         .map_err(|e| Failure::input(format!("cannot write {}: {e}", args.output.display())))?;
-    let (params, sensors) = match &args.scenario {
-        Some(path) => load(path, args.design)?,
+    let model = match &args.scenario {
+        Some(path) => LinearModel::of_scenario(&Source::File(path), args.design, args.t0, args.ts),
         None if args.design => {
             return Err(Failure::input(
                 "--design needs a scenario with a [controller]",
             ));
         }
-        None => (Params::taiji(), None),
-    };
-    if !args.t0.is_finite() {
-        return Err(Failure::input(format!(
-            "--t0: must be finite, got {}",
-            args.t0
-        )));
+        None => LinearModel::of_params(&Params::taiji(), args.t0, args.ts),
     }
-    let point = OperatingPoint::nominal(&params, args.t0);
-    let lin = linearize(&params, &point).map_err(|e| Failure::failed(e.to_string()))?;
-    let discrete = discrete::zoh(&lin.reduced, args.ts).map_err(|e| match e {
-        discrete::DiscreteError::SampleTime(_) => Failure::input(format!("--ts: {e}")),
-        discrete::DiscreteError::NonFinite => Failure::failed(e.to_string()),
-    })?;
-    let modes = modes::analyse(&lin.reduced, &modes::dofs(&params))
-        .map_err(|e| Failure::failed(format!("modal analysis: {e}")))?;
-    let sensing = match &sensors {
-        None => Sensing::states(&lin),
-        Some((sensors, computation_delay)) => Sensing {
-            c: sensors.matrix(&(0..lin.reduced.a.nrows()).collect::<Vec<_>>()),
-            outputs: sensors.outputs(),
-            delays: sensors.delays(),
-            computation_delay: *computation_delay,
-        },
-    };
+    .map_err(|e| Failure::of(&e))?;
+    let LinearModel {
+        linearization: lin,
+        discrete,
+        modes,
+        sensing,
+        ..
+    } = model;
     let writers: [(&str, WriteFile<'_>); 4] = [
         ("linear.json", &|p| {
             export::write_json(p, &lin, &discrete, &modes, &sensing)

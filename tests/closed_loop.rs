@@ -1,21 +1,18 @@
 //! The closed-loop DFACS of `scenarios/taiji-closed-loop.toml`: the LQG
 //! design on the linear model (Riccati solutions against SciPy, closed-loop
-//! poles, margins, loop shapes), the nonlinear day it flies (inside the
-//! gaps, its residual accelerations against the linear noise budget), and the linear and nonlinear closed loops'
-//! responses to a small step.
+//! poles, margins, loop shapes), and the linear and nonlinear closed loops'
+//! responses to a small step. The nonlinear day it flies, judged, is the
+//! run library's (`crates/run/tests/day.rs`).
 
 mod common;
 
 use common::default_atols;
 
-use dfacs_analysis::closed_loop::{BINS_PER_DECADE, BudgetReport, analyse, budget_report};
-use dfacs_analysis::compliance::log_bin;
 use dfacs_analysis::control::design::Structure;
 use dfacs_analysis::control::design::{Design, LqgSpec, design};
 use dfacs_analysis::control::flight::Flight;
 use dfacs_analysis::control::loop_shapes::{OpenLoop, frequencies, loop_shapes};
 use dfacs_analysis::control::margins::loop_margins;
-use dfacs_analysis::control::noise_budget::NoiseLoop;
 use dfacs_analysis::control::riccati::solve_dare;
 use dfacs_analysis::control::sensors::Sensors;
 use dfacs_analysis::linear::discrete::zoh;
@@ -24,18 +21,23 @@ use dfacs_core::blocks;
 use dfacs_core::inputs::{ConstantDisturbance, Disturbances, ZeroOrderHold};
 use dfacs_core::integrate::{Adaptive, Method};
 use dfacs_core::params::Params;
-use dfacs_core::residual::ResidualLog;
 use dfacs_core::simulate::{ControlInput, Integrator, Simulation, simulate};
 use dfacs_core::state::{Disturbance, NW, NX};
-use dfacs_io::scenario::{FlownLoop, Resolved, Scenario};
-use dfacs_io::scenario_run::ScenarioRun;
+use dfacs_io::scenario::Scenario;
+use dfacs_run::{Format, Resolution, Source};
 use nalgebra::{Complex, DMatrix, DVector};
-use std::sync::atomic::AtomicBool;
 
 const SCENARIO: &str = include_str!("../scenarios/taiji-closed-loop.toml");
 
 fn scenario() -> Scenario {
-    Scenario::parse(SCENARIO, "taiji-closed-loop.toml").expect("the shipped scenario parses")
+    Resolution::of(&Source::Text {
+        text: SCENARIO,
+        format: Format::Toml,
+        origin: "taiji-closed-loop.toml",
+        folder: std::path::Path::new(""),
+    })
+    .expect("the shipped scenario resolves")
+    .scenario
 }
 
 fn spec() -> LqgSpec {
@@ -174,149 +176,6 @@ fn every_loop_has_margins_and_crosses_over_near_its_bandwidth() {
         let wc = m.crossover.expect("a gain crossover");
         assert!((0.5 * w..=2.0 * w).contains(&wc), "{m:?} for {w} rad/s");
     }
-}
-
-/// A closed-loop day of scenario `toml` on the nonlinear model: its
-/// resolved scenario, residual log, the loop flown, and the samples each
-/// command was saturated.
-fn fly_day(toml: &str) -> (Resolved, ResidualLog, FlownLoop, Vec<f64>) {
-    let s = Scenario::parse(toml, "taiji-closed-loop.toml").expect("parses");
-    let (resolved, inputs) = s
-        .resolve("taiji-closed-loop.toml", std::path::Path::new(""))
-        .expect("resolves");
-    let run = ScenarioRun::new(&resolved, inputs, "taiji-closed-loop.toml")
-        .expect("flies")
-        .fly(&mut |_| {}, &AtomicBool::new(false), None);
-    assert!(run.outcome.error.is_none(), "{:?}", run.outcome.error);
-    let saturated = run.saturated().to_vec();
-    let flown = run.flown.expect("a [controller]");
-    (resolved, run.residual, flown, saturated)
-}
-
-/// The linear noise budget of a flown day against its nonlinear
-/// residuals, on both test masses' three axes over the requirement's band.
-fn budget_of(
-    resolved: &Resolved,
-    log: &ResidualLog,
-    flown: &FlownLoop,
-    saturated: &[f64],
-) -> BudgetReport {
-    let (asd_u, asd_w) = resolved.noise.as_ref().expect("noise").asd();
-    let noise_loop = NoiseLoop::new(
-        &flown.plant,
-        &flown.controller,
-        &flown.spec.sensors,
-        &asd_u,
-        &asd_w,
-        &resolved.params,
-    )
-    .expect("a time-invariant loop");
-    let band = resolved.requirement.as_ref().expect("a requirement").band;
-    budget_report(
-        &noise_loop,
-        log,
-        1.0 / flown.controller.ts,
-        (band[0], band[1]),
-        (&flown.controller.outputs, saturated),
-    )
-    .expect("a day is long enough")
-}
-
-fn print_agreement(report: &BudgetReport) {
-    for (a, s) in report.agreement.iter().zip(&report.saturated) {
-        println!(
-            "{}: {} of {} bins inside; saturated {s:?}",
-            a.output,
-            a.inside,
-            a.bins.len()
-        );
-    }
-}
-
-/// The shipped day on the nonlinear model: bounded, inside the gaps, what
-/// the loops add to TM_1's acceleration below the requirement, and each
-/// residual as the linear noise budget predicts, unless a command acting
-/// on it saturated (the shipped suspension of TM_2 does, at 1 nN).
-#[test]
-fn the_closed_loop_day_stays_in_the_gaps_and_within_the_noise_budget() {
-    let (resolved, log, flown, saturated) = fly_day(SCENARIO);
-    let judged = scenario()
-        .resolve("taiji-closed-loop.toml", std::path::Path::new(""))
-        .expect("resolves")
-        .1
-        .judged
-        .expect("a requirement");
-    let period = flown.controller.ts;
-    // Samples at k T for k = 0 .. 863999; the span's end starts no sample.
-    assert_eq!(log.t.len(), 864_000);
-    let gap = resolved.housing.gap;
-    for (tm, max) in log.max_offset.iter().enumerate() {
-        for axis in 0..3 {
-            println!(
-                "TM{} axis {axis}: {:.3e} m of {:.1e}",
-                tm + 1,
-                max[axis],
-                gap[axis]
-            );
-            assert!(
-                max[axis] < 1e-2 * gap[axis],
-                "TM{} axis {axis}: {max:?}",
-                tm + 1
-            );
-        }
-    }
-    let report = analyse(
-        &log,
-        1.0 / period,
-        &judged.requirement,
-        &judged.axes,
-        judged.alpha,
-    )
-    .expect("a day is long enough");
-    let tm1_x = report.axes.first().expect("TM1 x is judged");
-    // What the loops add (sensing noise, delay, coupling) stays below the
-    // requirement in every log bin of the band.
-    let (low, high) = judged.requirement.band;
-    let coupling = log_bin(&tm1_x.coupling, BINS_PER_DECADE).expect("bins");
-    for bin in coupling
-        .bins
-        .iter()
-        .filter(|b| (low..=high).contains(&b.frequency))
-    {
-        let req = judged.requirement.curve.asd(bin.frequency);
-        assert!(
-            bin.asd < req,
-            "coupling {} over {req} at {} Hz",
-            bin.asd,
-            bin.frequency
-        );
-    }
-    println!("{:?}", tm1_x.verdict.worst_ratio);
-
-    let budget = budget_of(&resolved, &log, &flown, &saturated);
-    print_agreement(&budget);
-    assert_eq!(budget.agreement.len(), 6);
-    for (a, s) in budget.agreement.iter().zip(&budget.saturated) {
-        assert!(a.agrees || !s.is_empty(), "{a:?}");
-    }
-    // TM_1 flies free along x: its whole residual is the budget's.
-    assert!(budget.agreement.iter().take(3).all(|a| a.agrees));
-}
-
-/// The same day with actuators that never saturate: the nonlinear
-/// residuals of both test masses on every axis are the linear budget's.
-#[test]
-fn an_unsaturated_day_is_its_noise_budget() {
-    let unlimited = SCENARIO
-        .replace("electrostatic_force = 1e-9 ", "electrostatic_force = 1e-6 ")
-        .replace("thrust_force = 1e-4 ", "thrust_force = 1e-2 ");
-    assert_ne!(unlimited, SCENARIO);
-    let (resolved, log, flown, saturated) = fly_day(&unlimited);
-    assert!(saturated.iter().all(|&s| s == 0.0), "{saturated:?}");
-    let budget = budget_of(&resolved, &log, &flown, &saturated);
-    print_agreement(&budget);
-    assert_eq!(budget.agreement.len(), 6);
-    assert!(budget.agreement.iter().all(|a| a.agrees));
 }
 
 /// Each loop's shapes at the plant input, computed three ways, agree:

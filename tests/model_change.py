@@ -33,7 +33,7 @@ import tempfile
 import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(os.path.realpath(__file__)).parent.parent
 
 
 def run(cmd, cwd, **kw):

@@ -13,7 +13,8 @@ use dfacs_core::inputs::ControlLaw;
 use dfacs_core::params::Params;
 use dfacs_core::state::{Control, State, nominal};
 use dfacs_io::scenario::Law;
-use dfacs_io::scenario::{DisturbanceSpec, MethodName, Scenario, TAIJI_DEFAULT_TOML};
+use dfacs_io::scenario::{DisturbanceSpec, MethodName, TAIJI_DEFAULT_TOML};
+use dfacs_run::{Format, Resolution, Source};
 
 #[test]
 fn print_default_parses_back_to_the_embedded_default() {
@@ -25,15 +26,17 @@ fn print_default_parses_back_to_the_embedded_default() {
         text.lines().filter(|l| l.starts_with('#')).count() > 20,
         "commented"
     );
-    let printed = Scenario::parse(&text, "printed").expect("parses");
-    let embedded = Scenario::taiji_default().expect("the default parses");
-    assert_eq!(printed, embedded);
+    let printed = resolution(&text, "printed");
+    let Resolution {
+        scenario: embedded,
+        resolved,
+        inputs,
+        ..
+    } = Resolution::of(&Source::Default).expect("the default resolves");
+    assert_eq!(printed.scenario, embedded);
 
     // What it resolves to: the Taiji parameters, the nominal state, the
     // drag-free law at 10 Hz and solar radiation pressure.
-    let (resolved, inputs) = embedded
-        .resolve("default", std::path::Path::new(""))
-        .expect("resolves");
     assert_eq!(resolved.params, Params::taiji());
     assert_eq!(inputs.x0, nominal(&Params::taiji()).to_flat());
     assert_eq!(resolved.integrator.method, MethodName::Dopri5);
@@ -45,6 +48,17 @@ fn print_default_parses_back_to_the_embedded_default() {
         [DisturbanceSpec::Srp { area, reflectivity, .. }] if *area == 5.0 && *reflectivity == 0.3
     ));
     assert!(resolved.notes.is_empty(), "{:?}", resolved.notes);
+}
+
+/// The TOML scenario `text`, resolved as every door resolves it.
+fn resolution(text: &str, origin: &str) -> Resolution {
+    Resolution::of(&Source::Text {
+        text,
+        format: Format::Toml,
+        origin,
+        folder: Path::new(""),
+    })
+    .expect("resolves")
 }
 
 /// A minimal valid scenario, to which each case adds one fault.
@@ -302,10 +316,9 @@ fn the_readme_scenario_example_is_valid() {
         .nth(1)
         .and_then(|s| s.split("```").next())
         .expect("a TOML example");
-    let scenario = Scenario::parse(example, "README.md").expect("the example parses");
-    let (resolved, inputs) = scenario
-        .resolve("README.md", std::path::Path::new(""))
-        .expect("and resolves");
+    let Resolution {
+        resolved, inputs, ..
+    } = resolution(example, "README.md");
     assert_eq!(resolved.disturbances.len(), 2);
     assert_eq!(State::from_flat(&inputs.x0).tm[0].r_m[0], 1e-6);
 }
@@ -338,10 +351,7 @@ fn feedback_measures_from_the_nominal_state() {
         "{BASE}[initial]\nr_M1 = [1e-6, 0.0, 0.0]\n[control]\n\
          [[control.feedback]]\ninput = \"F_E1\"\nstate = \"r_M1\"\ndiagonal = [-2.0, -3.0, -4.0]\n"
     );
-    let scenario = Scenario::parse(&text, "feedback").expect("parses");
-    let (_, inputs) = scenario
-        .resolve("feedback", std::path::Path::new(""))
-        .expect("resolves");
+    let inputs = resolution(&text, "feedback").inputs;
     let Law::Feedback { mut law, period } = inputs.law else {
         panic!("a feedback law")
     };

@@ -14,7 +14,9 @@ from __future__ import annotations
 
 import json
 import os
-from typing import Any, Dict, List, Mapping, NamedTuple, Optional, Tuple, TypedDict, Union
+import warnings
+from dataclasses import dataclass
+from typing import Any, Dict, List, Mapping, NamedTuple, Optional, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -192,8 +194,26 @@ def jacobian_values(
     return (vx[0], vu[0], vw[0]) if single else (vx, vu, vw)
 
 
-class _Run(TypedDict):
-    """The keys of every `Run`."""
+class UnstableLoopWarning(UserWarning):
+    """The loop a run flew has a closed-loop pole on or outside the unit
+    circle on the truth model (`Simulation.stability`)."""
+
+
+class RunWarning(UserWarning):
+    """A warning of a run, as `dfacs simulate` writes it to stderr and
+    run.json (a test mass that left its gap, a setting given but unused)."""
+
+
+_SIGNALS = ("y", "u_command", "xc", "saturated")
+
+
+@dataclass
+class Simulation:
+    """What `simulate` returns: the series at the output rows and the
+    run's verdict, the same judging `dfacs simulate` writes into its run
+    folder (`run.json`, `controller.json`, `compliance.json`,
+    `budget.json`). `run["t"]` reads a series or signal by name, as the
+    dict this class replaces did."""
 
     t: Array
     """(N,) [s], the output times."""
@@ -204,52 +224,102 @@ class _Run(TypedDict):
     and its noise (a row at a control sample has that sample's)."""
     w: Array
     """(N, NW), w at each row: the disturbance models and their noise."""
+    signals: Dict[str, Array]
+    """A flown controller's signals at each row, as `history.npz` holds
+    them: `y` (measurements), `u_command` (commands before saturation),
+    `xc` (its state), `saturated` (samples saturated in the interval ending
+    at the row); empty without a `[controller]`."""
+    signal_names: Dict[str, List[str]]
+    """The names of each signal's columns."""
     status: str
     """"complete", or "failed: why" (the rows end at the failure)."""
     warnings: List[str]
+    stability: Dict[str, Any]
+    """The flown loop on the truth model: {"verdict": "stable",
+    "largest_modulus": ...}, "unstable" (with "poles_outside"),
+    "not-analysed" (with "why": a multi-rate loop) or "no-loop"."""
+    loops: Optional[Dict[str, Any]]
+    """controller.json: the controller, its measurements, the closed-loop
+    poles and margins on the truth model ("flown"), an LQG's design."""
+    compliance: Optional[Dict[str, Any]]
+    """compliance.json: the residual acceleration against the requirement
+    per axis (a complete `[controller]` run's; {"not_judged": why} where
+    the run is too short for a spectrum)."""
+    requirement_met: Optional[bool]
+    excursions: List[Dict[str, Any]]
+    """Per test mass: its largest offset per ORF axis [m], its largest
+    share of the gap and that axis."""
+    budget: Optional[Dict[str, Any]]
+    """budget.json: the run against its linear noise budget."""
+    saturated: Dict[str, float]
+    """Per controller output: the control samples it was saturated in."""
+    effort: Dict[str, float]
+    """Per block of u: the RMS of its norm as applied over the control
+    samples [its unit]."""
+    violated: bool
+    """The requirement broken or the loop unstable: what
+    `dfacs simulate --fail-on-violation` exits 3 for."""
     metadata: Dict[str, Any]
-    """run.json's record: program, version, model hashes, origin, status,
-    the resolved scenario (every parameter, x0, tolerances), work, warnings,
-    columns."""
+    """run.json's record: program, version, door, model hashes, origin,
+    status, loop, the resolved scenario (every parameter, x0, tolerances),
+    work, warnings, columns."""
+    summary: str
+    """What `dfacs simulate` prints."""
+    folder: Optional[str] = None
+    """The run folder written, where `output` was given."""
+
+    def __getitem__(self, key: str) -> Any:
+        if key in _SIGNALS:
+            return self.signals[key]
+        if key.endswith("_names") and key[: -len("_names")] in _SIGNALS:
+            return self.signal_names[key[: -len("_names")]]
+        return getattr(self, key)
+
+    def __contains__(self, key: str) -> bool:
+        try:
+            self[key]
+        except (KeyError, AttributeError):
+            return False
+        return True
 
 
-class Run(_Run, total=False):
-    """What `simulate` returns: the output rows and the run's record; where
-    the scenario flies a `[controller]`, its signals at each row too (as
-    `history.npz` holds them), each with its `*_names`."""
-
-    y: Array
-    """(N, m), the measurements as the controller took them."""
-    y_names: List[str]
-    u_command: Array
-    """(N, p), its commands before saturation."""
-    u_command_names: List[str]
-    xc: Array
-    """(N, n), its state."""
-    xc_names: List[str]
-    saturated: Array
-    """(N, p), the samples each command was saturated in the interval
-    ending at the row."""
-    saturated_names: List[str]
-
-
-def simulate(scenario: Union[str, os.PathLike, Mapping[str, Any]]) -> Run:
-    """Runs a scenario in memory: TOML text, the path of a TOML file, or a
-    dict with the TOML file's tables and keys (numpy arrays allowed). No
-    run folder is written. Bad input raises ValueError with the message of
-    `dfacs simulate`; Ctrl-C stops the run after its step and raises
-    KeyboardInterrupt."""
+def simulate(scenario: Union[str, os.PathLike, Mapping[str, Any]],
+             output: Union[str, os.PathLike, None] = None) -> Simulation:
+    """Runs a scenario in process: TOML text, the path of a TOML file, or a
+    dict with the TOML file's tables and keys (numpy arrays allowed), and
+    judges it as `dfacs simulate` does. With `output`, writes the run
+    folder `dfacs simulate -o OUTPUT` writes, file for file. Bad input
+    raises ValueError with the message of `dfacs simulate`; a failure of
+    the design or the files raises RuntimeError; Ctrl-C stops the run after
+    its step and raises KeyboardInterrupt. The run's warnings are issued
+    as RunWarning, an unstable loop as UnstableLoopWarning."""
+    out = None if output is None else os.fspath(output)
     if isinstance(scenario, Mapping):
         _refuse_non_finite(scenario, "")
         text = json.dumps(scenario, default=_plain)
-        run = _dfacs.simulate(text, "scenario dict", "json")
+        run = _dfacs.simulate(text, "scenario dict", "json", out)
     elif isinstance(scenario, os.PathLike) or ("\n" not in scenario and os.path.isfile(scenario)):
         path = os.fspath(scenario)
-        run = _dfacs.simulate(path, path, "path")
+        run = _dfacs.simulate(path, path, "path", out)
     else:
-        run = _dfacs.simulate(scenario, "scenario", "toml")
-    run["metadata"] = json.loads(run["metadata"])
-    return run  # type: ignore[return-value]
+        run = _dfacs.simulate(scenario, "scenario", "toml", out)
+    verdict = json.loads(run["verdict"])
+    result = Simulation(
+        t=run["t"], x=run["x"], u=run["u"], w=run["w"],
+        signals={k: run[k] for k in _SIGNALS if k in run},
+        signal_names={k: run[f"{k}_names"] for k in _SIGNALS if k in run},
+        status=run["status"], warnings=run["warnings"],
+        stability=verdict["stability"], loops=verdict["loops"],
+        compliance=verdict["compliance"], requirement_met=verdict["requirement_met"],
+        excursions=verdict["excursions"], budget=verdict["budget"],
+        saturated=verdict["saturated"], effort=verdict["effort"],
+        violated=verdict["violated"], metadata=json.loads(run["metadata"]),
+        summary=run["summary"], folder=out,
+    )
+    for w in result.warnings:
+        unstable = result.stability.get("verdict") == "unstable" and w.startswith("the flown loop")
+        warnings.warn(w, UnstableLoopWarning if unstable else RunWarning, stacklevel=2)
+    return result
 
 
 def _refuse_non_finite(value: Any, path: str) -> None:
@@ -274,36 +344,65 @@ def _plain(value: Any) -> Any:
 
 class LinearModel:
     """The linear model of `dfacs linearize` (docs/linear-models.md), in
-    memory: the reduced continuous form A, B, E, c, C, D, the zero-order-hold
-    form Ad, Bd, Ed, cd at Ts, the full Jacobians, signal names and units
-    (state_names, input_names, disturbance_names, ...), the eigenvalues and
-    the model's provenance, as attributes."""
+    memory, under the names of linear.npz: the reduced continuous form A,
+    B, E, c, C, D (C the scenario's sensors, or every state), the
+    zero-order-hold form Ad, Bd, Ed, cd at Ts, the delays (output_delay,
+    computation_delay) and the delayed discrete model (Ad_delayed,
+    Bd_delayed, cd_delayed, Cd_delayed), the full Jacobians, signal names
+    and units (state_names, output_names, input_names, disturbance_names,
+    ...), the eigenvalues and the model's provenance, as attributes."""
 
     def __init__(self, fields: dict) -> None:
         self.__dict__.update(fields)
 
     def to_control(self, discrete: bool = False, disturbances: bool = False):
-        """A python-control StateSpace with signal names (python-control is
-        an optional dependency: pip install control). Inputs are u, or
-        [u; w] with `disturbances`; outputs are the states (C = I)."""
+        """A python-control StateSpace with the model's signal names
+        (python-control is an optional dependency: pip install control).
+        Inputs are u, or [u; w] with `disturbances`; outputs are the
+        model's outputs (C), named output_names. The discrete form holds
+        the delays as states (Ad_delayed ...) where the model has any."""
         import control
 
         inputs = list(self.input_names)
-        b, d = (self.Bd if discrete else self.B), self.D
+        delayed = discrete and (int(self.computation_delay) > 0 or np.any(self.output_delay))
+        if delayed:
+            a, b, c = self.Ad_delayed, self.Bd_delayed, self.Cd_delayed
+            extra = a.shape[0] - len(self.state_names)
+            states = list(self.state_names) + [f"delay_{k + 1}" for k in range(extra)]
+            e = np.vstack([self.Ed, np.zeros((extra, self.Ed.shape[1]))])
+        else:
+            a = self.Ad if discrete else self.A
+            b = self.Bd if discrete else self.B
+            c, states = self.C, list(self.state_names)
+            e = self.Ed if discrete else self.E
+        d = np.zeros((c.shape[0], b.shape[1]))
         if disturbances:
-            b = np.hstack([b, self.Ed if discrete else self.E])
-            d = np.hstack([d, np.zeros((d.shape[0], len(self.disturbance_names)))])
+            b = np.hstack([b, e])
+            d = np.hstack([d, np.zeros((d.shape[0], e.shape[1]))])
             inputs += list(self.disturbance_names)
-        a = self.Ad if discrete else self.A
-        args = (a, b, self.C, d) + ((float(self.Ts),) if discrete else ())
-        return control.ss(*args, states=list(self.state_names), inputs=inputs,
-                          outputs=list(self.state_names))
+        args = (a, b, c, d) + ((float(self.Ts),) if discrete else ())
+        return control.ss(*args, states=states, inputs=inputs, outputs=list(self.output_names))
 
 
-def linearize(params: Optional[Params] = None, t0: float = 0.0, ts: float = 0.1) -> LinearModel:
+def linearize(params: Optional[Params] = None, t0: float = 0.0, ts: float = 0.1,
+              scenario: Union[str, os.PathLike, None] = None,
+              design: bool = False) -> LinearModel:
     """The linear model at the nominal operating point at time t0, with its
-    zero-order-hold form at sample time ts."""
-    return LinearModel(_dfacs.linearize(_params(params), float(t0), float(ts)))
+    zero-order-hold form at sample time ts: of `params` (a Params or a dict
+    of overrides of the Taiji default), or of `scenario` (TOML text or the
+    path of a file: its parameters, its `[design.params]` over them with
+    `design`, and its sensors and delays as outputs), as `dfacs linearize
+    [SCENARIO] [--design]` writes it."""
+    if scenario is not None and params is not None:
+        raise ValueError("linearize: give params or a scenario, not both")
+    if scenario is None:
+        return LinearModel(_dfacs.linearize(_params(params), float(t0), float(ts)))
+    if isinstance(scenario, os.PathLike) or ("\n" not in scenario and os.path.isfile(scenario)):
+        text, source = os.fspath(scenario), "path"
+    else:
+        text, source = scenario, "toml"
+    return LinearModel(_dfacs.linearize(_params(None), float(t0), float(ts), text, source,
+                                        bool(design)))
 
 
 def campaign_run(campaign_file: Union[str, os.PathLike], index: int) -> Dict[str, Any]:
@@ -361,7 +460,7 @@ def campaign(
 
 __all__ = [
     "NX", "NU", "NW", "NP", "X_NAMES", "U_NAMES", "W_NAMES", "P_NAMES",
-    "Params", "LinearModel", "Run", "Pattern", "JACOBIAN_PATTERNS", "signal_name",
+    "Params", "LinearModel", "Simulation", "UnstableLoopWarning", "RunWarning", "Pattern", "JACOBIAN_PATTERNS", "signal_name",
     "nominal_state", "rhs", "jacobians", "jacobian_values",
     "linearize", "simulate", "campaign", "campaign_run",
 ]

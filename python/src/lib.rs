@@ -5,19 +5,18 @@
 
 use dfacs_analysis::control::flight::TelemetryLayout;
 use dfacs_campaign::{Campaign, CampaignFolder, CampaignRun, Identity};
+use dfacs_core::Kind;
 use dfacs_core::blocks::signal_name as layout_signal_name;
 use dfacs_core::layout::names;
 use dfacs_core::model::Model;
 use dfacs_core::params::Params;
 use dfacs_core::simulate::History;
 use dfacs_core::state::{NU, NW, NX, nominal};
-use dfacs_core::{Classified, Kind};
 use dfacs_generated::{NP, rhs_and_jacobians as fused};
-use dfacs_io::output::{RunRecord, Status, Table, Work, run_warnings};
+use dfacs_io::output::{RunFolder, Status, Table};
 use dfacs_io::params::{ParamsJson, ParamsOverride};
 use dfacs_io::rhs_json::RequestError;
-use dfacs_io::scenario::{MAX_SCENARIO_BYTES, Scenario};
-use dfacs_io::scenario_run::{FlownRun, ScenarioRun};
+use dfacs_run::{FlyOptions, Format, LinearModel, Prepared, Source};
 use numpy::{
     IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2,
 };
@@ -26,8 +25,6 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
-
-use nalgebra::DMatrix;
 
 fn value_error(e: impl std::fmt::Display) -> PyErr {
     PyValueError::new_err(e.to_string())
@@ -323,88 +320,53 @@ struct Run {
     history: History,
     /// What a flown controller's telemetry holds, where the run flew one.
     telemetry: Option<TelemetryLayout>,
-    error: Option<(Kind, String)>,
-    /// `run.json`'s record without its file list, as JSON.
+    status: Status,
+    /// `run.json`'s record, as JSON.
     metadata: String,
+    /// The verdict ([`dfacs_run::Verdict::to_json`]), as JSON.
+    verdict: String,
+    summary: String,
     warnings: Vec<String>,
 }
 
-/// Where a scenario comes from.
-#[derive(Clone, Copy)]
-enum Source {
-    Toml,
-    /// A Python dict, serialised to JSON.
-    Json,
-    /// The path of a TOML file.
-    Path,
-}
+/// The door `run.json` records.
+const DOOR: &str = "dfacs.simulate (Python)";
 
-/// Reads, resolves and runs a scenario, all without the GIL.
+/// Reads, resolves, flies and judges a scenario, and writes its run folder
+/// into `output` where given (created before the run): all without the
+/// GIL, through the run library as `dfacs simulate`.
 fn run_scenario(
-    source: Source,
-    text: &str,
-    origin: &str,
+    source: &Source<'_>,
+    output: Option<&str>,
     stop: &AtomicBool,
-) -> Result<Run, String> {
-    let scenario = match source {
-        Source::Path => {
-            let file =
-                std::fs::File::open(origin).map_err(|e| format!("cannot read {origin}: {e}"))?;
-            let text = dfacs_io::input::read_text(file, MAX_SCENARIO_BYTES, origin)
-                .map_err(|e| e.to_string())?;
-            Scenario::parse(&text, origin)
-        }
-        Source::Toml | Source::Json => {
-            if text.len() as u64 > MAX_SCENARIO_BYTES {
-                let too_large = dfacs_io::input::InputError::TooLarge {
-                    what: origin.to_owned(),
-                    limit: MAX_SCENARIO_BYTES,
-                };
-                return Err(too_large.to_string());
-            }
-            match source {
-                Source::Json => Scenario::from_json(text, origin),
-                _ => Scenario::parse(text, origin),
-            }
-        }
+) -> Result<Run, dfacs_run::Error> {
+    let ready = Prepared::new(source)?;
+    let folder = output
+        .map(|dir| RunFolder::create(std::path::Path::new(dir)))
+        .transpose()
+        .map_err(|e| dfacs_run::Error::of(&e))?;
+    let flown = ready.fly(FlyOptions {
+        progress: &mut |_| {},
+        stop,
+        per_sample: false,
+    });
+    let verdict = flown.judge();
+    if let Some(folder) = folder {
+        // The run's own failure is the result's status, as without a folder.
+        flown.write(&verdict, folder, DOOR, false)?;
     }
-    .map_err(|e| e.to_string())?;
-    // A file's relative paths are found from its folder, a text's from here.
-    let folder = match source {
-        Source::Path => std::path::Path::new(origin)
-            .parent()
-            .unwrap_or(std::path::Path::new("")),
-        Source::Toml | Source::Json => std::path::Path::new(""),
-    };
-    let (resolved, inputs) = scenario
-        .resolve(origin, folder)
-        .map_err(|e| e.to_string())?;
-    // The package returns no residuals: they are not logged.
-    let ready = ScenarioRun::new(&resolved, inputs, origin)?.without_residuals();
-    let started = std::time::Instant::now();
-    let FlownRun { outcome, flown, .. } = ready.fly(&mut |_| {}, stop, None);
-    let wall = started.elapsed();
-    let warnings = run_warnings(&resolved, &outcome.history);
-    let status = Status::of(outcome.error.as_ref());
-    let record = RunRecord {
-        program: "dfacs (Python)",
-        version: env!("CARGO_PKG_VERSION"),
-        model: dfacs_io::output::model_hash(),
-        origin,
-        status,
-        scenario: &resolved,
-        work: Work::of(&outcome, wall),
-        warnings: &warnings,
-        files: Vec::new(),
-        columns: dfacs_io::output::columns(),
-    };
-    let metadata = serde_json::to_string(&record).map_err(|e| e.to_string())?;
+    let json = |e: serde_json::Error| dfacs_run::Error::failed(e.to_string());
+    let metadata = serde_json::to_string(&flown.record(&verdict, DOOR)).map_err(json)?;
+    let verdict_json = verdict.to_json(&flown).map_err(json)?.to_string();
+    let summary = flown.summary(&verdict, output.map(std::path::Path::new));
     Ok(Run {
-        error: outcome.error.map(|e| (e.kind(), e.to_string())),
-        telemetry: flown.map(|f| f.telemetry),
-        history: outcome.history,
+        status: verdict.status.clone(),
+        warnings: verdict.warnings.clone(),
+        verdict: verdict_json,
+        summary,
         metadata,
-        warnings,
+        telemetry: flown.flown.map(|f| f.telemetry),
+        history: flown.outcome.history,
     })
 }
 
@@ -420,24 +382,37 @@ fn table<'py, const M: usize>(
 
 /// Runs a scenario: TOML text (`source` "toml"), the JSON of a dict
 /// ("json") or the TOML file at path `text` ("path"); `origin` names it in
-/// errors. Returns a dict: `t` (N,), `x` (N, NX), `u` (N, NU), `w` (N, NW)
+/// errors; with `output`, writes its run folder there as `dfacs simulate`
+/// does. Returns a dict: `t` (N,), `x` (N, NX), `u` (N, NU), `w` (N, NW)
 /// at the output rows; where the scenario flies a `[controller]`, its `y`,
 /// `u_command`, `xc` and `saturated` (N, k) with `NAME_names`, as
-/// `history.npz`; `status` ("complete", or "failed: why"), the
-/// `warnings` and the `metadata` JSON (`run.json`'s record). The GIL is
-/// released while it runs; a signal handler's exception (Ctrl-C's
-/// KeyboardInterrupt) stops it after its step and raises KeyboardInterrupt.
+/// `history.npz`; `status` ("complete", or "failed: why"), the `warnings`,
+/// the `metadata` JSON (`run.json`'s record), the `verdict` JSON and the
+/// `summary`. The GIL is released while it runs; a signal handler's
+/// exception (Ctrl-C's KeyboardInterrupt) stops it after its step and
+/// raises KeyboardInterrupt.
 #[pyfunction]
+#[pyo3(signature = (text, origin, source, output=None))]
 fn simulate<'py>(
     py: Python<'py>,
     text: &str,
     origin: &str,
     source: &str,
+    output: Option<&str>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let source = match source {
-        "toml" => Source::Toml,
-        "json" => Source::Json,
-        "path" => Source::Path,
+    let here = std::path::Path::new("");
+    let scenario = match source {
+        "toml" | "json" => Source::Text {
+            text,
+            format: if source == "toml" {
+                Format::Toml
+            } else {
+                Format::Json
+            },
+            origin,
+            folder: here,
+        },
+        "path" => Source::File(std::path::Path::new(text)),
         other => {
             return Err(value_error(format!(
                 "source: expected toml, json or path, got `{}`",
@@ -450,9 +425,9 @@ fn simulate<'py>(
     // on a thread of its own while this one, without the GIL between
     // looks, asks for signals every 50 ms and sets `stop` on an exception.
     let run = std::thread::scope(|scope| {
-        let (stop, caller) = (&stop, std::thread::current());
+        let (stop, caller, scenario) = (&stop, std::thread::current(), &scenario);
         let run = scope.spawn(move || {
-            let run = run_scenario(source, text, origin, stop);
+            let run = run_scenario(scenario, output, stop);
             caller.unpark();
             run
         });
@@ -463,15 +438,20 @@ fn simulate<'py>(
             }
         }
         run.join()
-            .unwrap_or_else(|_| Err("the run ended without a result".to_owned()))
-    })
-    .map_err(value_error)?;
-    match &run.error {
-        Some((Kind::Interrupted, why)) => {
-            return Err(PyKeyboardInterrupt::new_err(format!("the run was {why}")));
+            .unwrap_or_else(|_| Err(dfacs_run::Error::failed("the run ended without a result")))
+    });
+    let run = match run {
+        Ok(run) => run,
+        Err(e) => {
+            return Err(match e.kind {
+                Kind::Interrupted => PyKeyboardInterrupt::new_err(e.message),
+                Kind::Input => value_error(e.message),
+                Kind::Failure => PyRuntimeError::new_err(e.message),
+            });
         }
-        Some((Kind::Input, why)) => return Err(value_error(why)),
-        _ => {}
+    };
+    if let Status::Interrupted(why) = &run.status {
+        return Err(PyKeyboardInterrupt::new_err(format!("the run was {why}")));
     }
     let dict = PyDict::new(py);
     let h = &run.history;
@@ -494,95 +474,83 @@ fn simulate<'py>(
             dict.set_item(format!("{key}_names"), names)?;
         }
     }
-    let status = match &run.error {
-        None => "complete".to_owned(),
-        Some((_, why)) => format!("failed: {why}"),
+    let status = match &run.status {
+        Status::Complete => "complete".to_owned(),
+        Status::Failed(why) | Status::Interrupted(why) => format!("failed: {why}"),
     };
     dict.set_item("status", status)?;
     dict.set_item("warnings", run.warnings)?;
     dict.set_item("metadata", run.metadata)?;
+    dict.set_item("verdict", run.verdict)?;
+    dict.set_item("summary", run.summary)?;
     Ok(dict)
 }
 
-/// A dense matrix as a row-major (rows, cols) numpy array.
-fn matrix<'py>(py: Python<'py>, m: &DMatrix<f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    numpy::ndarray::Array2::from_shape_vec(
-        (m.nrows(), m.ncols()),
-        m.transpose().as_slice().to_vec(),
-    )
-    .map(|a| a.into_pyarray(py))
-    .map_err(value_error)
-}
-
-/// The linear model at the nominal operating point of `p` at time `t0`
-/// (docs/linear-models.md): the reduced continuous (A, B, E, c, C, D) and
-/// zero-order-hold (Ad, Bd, Ed, cd, Ts) forms, the full Jacobians, the
-/// signal names and units, the eigenvalues and the provenance.
+/// The linear model at the nominal operating point at time `t0` with its
+/// zero-order-hold form at `ts` (docs/linear-models.md): of the scenario
+/// `scenario` (TOML text, `source` "toml", or a file, "path"; its
+/// `[design.params]` with `design`), with its sensors as `C` and their
+/// delays, or of parameters `p`. Returns what `linear.npz` holds, under
+/// its names, and the eigenvalues.
 #[pyfunction]
+#[pyo3(signature = (p, t0, ts, scenario=None, source="toml", design=false))]
 fn linearize<'py>(
     py: Python<'py>,
     p: PyReadonlyArray1<'_, f64>,
     t0: f64,
     ts: f64,
+    scenario: Option<&str>,
+    source: &str,
+    design: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
-    use dfacs_analysis::linear::{self, OperatingPoint, discrete, modes};
     let flat = row::<NP>("params", p.as_slice()?)?;
     let params = Params::from_flat(&flat);
-    if !t0.is_finite() {
-        return Err(value_error(format!("t0: must be finite, got {t0}")));
+    let model = match (scenario, source) {
+        (None, _) => LinearModel::of_params(&params, t0, ts),
+        (Some(path), "path") => {
+            LinearModel::of_scenario(&Source::File(std::path::Path::new(path)), design, t0, ts)
+        }
+        (Some(text), "toml") => {
+            let source = Source::Text {
+                text,
+                format: Format::Toml,
+                origin: "scenario",
+                folder: std::path::Path::new(""),
+            };
+            LinearModel::of_scenario(&source, design, t0, ts)
+        }
+        (Some(_), other) => {
+            return Err(value_error(format!(
+                "source: expected toml or path, got `{}`",
+                dfacs_core::error::Echo(other)
+            )));
+        }
     }
-    let point = OperatingPoint::nominal(&params, t0);
-    let lin = linear::linearize(&params, &point).map_err(value_error)?;
-    let disc = discrete::zoh(&lin.reduced, ts).map_err(value_error)?;
-    let modes = modes::analyse(&lin.reduced, &modes::dofs(&params)).map_err(value_error)?;
-    let r = &lin.reduced;
+    .map_err(|e| match e.kind {
+        Kind::Input => value_error(e.message),
+        _ => PyRuntimeError::new_err(e.message),
+    })?;
+    let contents =
+        dfacs_io::linear::npz_contents(&model.linearization, &model.discrete, &model.sensing);
     let d = PyDict::new(py);
-    let n = r.a.nrows();
-    for (key, m) in [
-        ("A", &r.a),
-        ("B", &r.b),
-        ("E", &r.e),
-        ("Ad", &disc.a),
-        ("Bd", &disc.b),
-        ("Ed", &disc.e),
-        ("A_full", &lin.full.a),
-        ("B_full", &lin.full.b),
-        ("E_full", &lin.full.e),
-        ("T", &lin.reduction.t),
-        ("T_pinv", &lin.reduction.t_pinv),
-    ] {
-        d.set_item(key, matrix(py, m)?)?;
+    for (name, shape, data) in contents.arrays {
+        let shape: Vec<usize> = shape.iter().map(|&n| n as usize).collect();
+        let array = numpy::ndarray::ArrayD::from_shape_vec(shape, data)
+            .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+        d.set_item(name, array.into_pyarray(py))?;
     }
-    d.set_item("C", matrix(py, &DMatrix::identity(n, n))?)?;
-    d.set_item("D", matrix(py, &DMatrix::zeros(n, r.b.ncols()))?)?;
-    d.set_item("c", r.c.as_slice().to_vec().into_pyarray(py))?;
-    d.set_item("cd", disc.c.as_slice().to_vec().into_pyarray(py))?;
-    d.set_item("Ts", disc.ts)?;
-    let signals = |list: &[linear::Signal]| -> (Vec<String>, Vec<String>) {
-        (
-            list.iter().map(|s| layout_signal_name(&s.name)).collect(),
-            list.iter().map(|s| s.unit.clone()).collect(),
-        )
-    };
-    for (key, list) in [
-        ("state", r.states.clone()),
-        ("input", linear::inputs()),
-        ("disturbance", linear::disturbances()),
-        ("full_state", lin.full.states.clone()),
-    ] {
-        let (names, units) = signals(&list);
-        d.set_item(format!("{key}_names"), names)?;
-        d.set_item(format!("{key}_units"), units)?;
+    for (name, values) in contents.names {
+        d.set_item(name, values)?;
     }
-    let eig: Vec<numpy::Complex64> = modes
+    for (name, value) in contents.provenance {
+        d.set_item(name, value)?;
+    }
+    let eig: Vec<numpy::Complex64> = model
+        .modes
         .iter()
         .map(|m| numpy::Complex64::new(m.eigenvalue.re, m.eigenvalue.im))
         .collect();
     d.set_item("eigenvalues", eig.into_pyarray(py))?;
-    let hash = dfacs_io::output::model_hash();
-    d.set_item("model_derive_sha256", hash.derive_sha256)?;
-    d.set_item("model_ir_sha256", hash.ir_sha256)?;
-    d.set_item("program_version", env!("CARGO_PKG_VERSION"))?;
     Ok(d)
 }
 

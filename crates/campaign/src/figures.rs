@@ -562,6 +562,7 @@ mod tests {
                     axes: vec![axis(0.8 + 0.1 * i as f64)],
                     saturation: vec![("F_T_1".to_owned(), 0.0)],
                     effort: Vec::new(),
+                    loop_largest_modulus: Some(0.99),
                     requirement_met: true,
                     pass: true,
                 };

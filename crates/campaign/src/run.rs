@@ -1,15 +1,10 @@
 //! One run of a campaign, from its index alone: the dispersed scenario
-//! resolved and flown in-process, and what is kept of it.
+//! flown and judged in-process by the run library, and what is kept of it.
 
 use std::sync::atomic::AtomicBool;
 
-use dfacs_analysis::closed_loop::{analyse, excursions};
-use dfacs_core::blocks;
-use dfacs_core::simulate::Sample;
-use dfacs_core::state::NU;
 use dfacs_io::output::Status;
-use dfacs_io::scenario::Scenario;
-use dfacs_io::scenario_run::{FlownRun, ScenarioRun};
+use dfacs_run::{Flown, FlyOptions, Format, Prepared, Source, Stability, Verdict};
 use serde::{Deserialize, Serialize};
 
 use crate::spec::Campaign;
@@ -44,9 +39,15 @@ pub struct Metrics {
     /// Per block of u: the RMS over the control samples of its norm as
     /// applied (command and noise) [its unit].
     pub effort: Vec<f64>,
+    /// The largest closed-loop pole modulus of the loop flown on the run's
+    /// truth model: 1 or more is unstable (null: not analysed, a
+    /// multi-rate loop; absent from runs recorded before it was kept).
+    #[serde(default)]
+    pub loop_largest_modulus: Option<f64>,
     /// Every judged axis passes.
     pub requirement_met: bool,
-    /// The requirement met and no test mass reaching its gap.
+    /// The requirement met, no test mass reaching its gap, and the loop
+    /// stable on the truth model.
     pub pass: bool,
 }
 
@@ -85,29 +86,24 @@ impl Campaign {
             Err(e) => return failed(Vec::new(), e),
         };
         let origin = format!("{} run {index}", self.scenario_origin);
-        let resolved = Scenario::from_json(&doc.to_string(), &origin)
-            .and_then(|s| s.resolve(&origin, &self.scenario_folder));
-        let (resolved, inputs) = match resolved {
+        let text = doc.to_string();
+        let source = self.run_source(&text, &origin);
+        let ready = match Prepared::new(&source) {
             Ok(r) => r,
-            Err(e) => return failed(values, e.to_string()),
+            Err(e) => return failed(values, e.message),
         };
-        let ready = match ScenarioRun::new(&resolved, inputs, &origin) {
-            Ok(r) => r,
-            Err(e) => return failed(values, e),
-        };
-        let mut effort = [0.0_f64; NU];
-        let mut add = |s: &Sample<'_>| {
-            for (sum, u) in effort.iter_mut().zip(s.u) {
-                *sum += u * u;
-            }
-        };
-        let run = ready.fly(&mut |_| {}, stop, Some(&mut add));
-        match Status::of(run.outcome.error.as_ref()) {
+        let flown = ready.fly(FlyOptions {
+            progress: &mut |_| {},
+            stop,
+            per_sample: false,
+        });
+        let verdict = flown.judge();
+        match &verdict.status {
             Status::Complete => {}
             Status::Interrupted(_) => return None,
-            Status::Failed(why) => return failed(values, why),
+            Status::Failed(why) => return failed(values, why.clone()),
         }
-        match metrics(&run, &effort, &resolved.housing.gap) {
+        match metrics(&flown, &verdict) {
             Ok(metrics) => Some(CampaignRun {
                 index,
                 values,
@@ -117,24 +113,26 @@ impl Campaign {
             Err(e) => failed(values, e),
         }
     }
+
+    /// A run's dispersed scenario document as the run library reads it.
+    pub(crate) fn run_source<'a>(&'a self, text: &'a str, origin: &'a str) -> Source<'a> {
+        Source::Text {
+            text,
+            format: Format::Json,
+            origin,
+            folder: &self.scenario_folder,
+        }
+    }
 }
 
-/// A complete run's metrics; `effort` holds each entry of u's sum of
-/// squares over the control samples.
-fn metrics(run: &FlownRun, effort: &[f64; NU], gap: &[f64; 3]) -> Result<Metrics, String> {
-    let (Some(flown), Some(judged)) = (&run.flown, &run.judged) else {
-        return Err("the run flies no [controller] with a [requirement]".to_owned());
+/// A complete run's metrics, from its verdict.
+fn metrics(flown: &Flown, verdict: &Verdict<'_>) -> Result<Metrics, String> {
+    let gap = &flown.resolved.housing.gap;
+    let report = match &verdict.compliance {
+        Some(Ok(report)) => report,
+        Some(Err(why)) => return Err(why.clone()),
+        None => return Err("the run flies no [controller] with a [requirement]".to_owned()),
     };
-    let samples = run.residual.t.len().max(1) as f64;
-    let rate = 1.0 / flown.controller.ts;
-    let report = analyse(
-        &run.residual,
-        rate,
-        &judged.requirement,
-        &judged.axes,
-        judged.alpha,
-    )
-    .map_err(|e| format!("no spectrum: {e}"))?;
     let axes: Vec<AxisMetric> = report
         .axes
         .iter()
@@ -148,41 +146,36 @@ fn metrics(run: &FlownRun, effort: &[f64; NU], gap: &[f64; 3]) -> Result<Metrics
             asd: a.verdict.bins.iter().map(|b| b.asd).collect(),
         })
         .collect();
-    let excursion: Vec<[f64; 3]> = excursions(&run.residual, gap)
-        .iter()
-        .map(|e| e.offset)
-        .collect();
+    let excursion: Vec<[f64; 3]> = verdict.excursions.iter().map(|e| e.offset).collect();
     let gap_share: Vec<[f64; 3]> = excursion
         .iter()
         .map(|e| core::array::from_fn(|i| e[i] / gap[i]))
         .collect();
-    let saturation = flown
-        .controller
-        .outputs
+    #[allow(clippy::cast_precision_loss)]
+    let samples = flown.residual.t.len().max(1) as f64;
+    let saturation = verdict
+        .saturated
         .iter()
-        .cloned()
-        .zip(run.saturated().iter().map(|n| n / samples))
+        .map(|(command, n)| (command.clone(), n / samples))
         .collect();
-    let effort = blocks::U
-        .iter()
-        .map(|b| {
-            let sum: f64 = effort
-                .get(b.start..b.start + b.len)
-                .unwrap_or(&[])
-                .iter()
-                .sum();
-            (sum / samples).sqrt()
-        })
-        .collect();
+    let loop_largest_modulus = match verdict.stability {
+        Stability::Stable { largest_modulus }
+        | Stability::Unstable {
+            largest_modulus, ..
+        } => Some(largest_modulus),
+        Stability::NoLoop | Stability::NotAnalysed { .. } => None,
+    };
     let requirement_met = report.pass();
     let inside = gap_share.iter().flatten().all(|s| *s < 1.0);
+    let stable = !verdict.stability.is_unstable();
     Ok(Metrics {
         excursion,
         gap_share,
         axes,
         saturation,
-        effort,
+        effort: verdict.effort.clone(),
+        loop_largest_modulus,
         requirement_met,
-        pass: requirement_met && inside,
+        pass: requirement_met && inside && stable,
     })
 }

@@ -8,13 +8,12 @@ use std::path::{Path, PathBuf};
 
 use dfacs_core::blocks::{self, Block, Kind};
 use dfacs_core::params::{DECLARED, Rule};
-use dfacs_core::state::{NU, NW, NX};
 use dfacs_io::controller_file::MAX_CONTROLLER_BYTES;
 use dfacs_io::input::read_text;
 use dfacs_io::loop_spec::RequirementSpec;
 use dfacs_io::params::ParamsJson;
-use dfacs_io::scenario::{MAX_SCENARIO_BYTES, Resolved, RunInputs, Scenario};
-use dfacs_io::scenario_run::ScenarioRun;
+use dfacs_io::scenario::{MAX_SCENARIO_BYTES, Scenario};
+use dfacs_run::{Format, Prepared, Resolution, Source};
 use serde::Deserialize;
 use serde_json::Value;
 use sha2::{Digest, Sha256};
@@ -158,10 +157,6 @@ pub struct Campaign {
     pub requirement: RequirementSpec,
 }
 
-/// Values a residual log holds per control sample: t, and the total and
-/// coupling accelerations of two test masses on three axes.
-const RESIDUAL_VALUES: f64 = 13.0;
-
 /// The default bound on the memory of the runs flown at once [bytes].
 pub const DEFAULT_MEMORY_BYTES: f64 = 8e9;
 
@@ -195,26 +190,20 @@ fn scenario_sha256(
 
 impl Campaign {
     /// Run 0 resolved: its scenario, or why it is refused.
-    fn run_zero(&self) -> Result<(Resolved, RunInputs), CampaignError> {
+    fn run_zero(&self) -> Result<Resolution, CampaignError> {
         let bad = |m: String| CampaignError::Input(format!("{}: dispersion: {m}", self.origin));
         let (_, doc) = self.scenario(0).map_err(bad)?;
-        Scenario::from_json(&doc.to_string(), &self.scenario_origin)
-            .and_then(|s| s.resolve(&self.scenario_origin, &self.scenario_folder))
+        let text = doc.to_string();
+        Resolution::of(&self.run_source(&text, &self.scenario_origin))
             .map_err(|e| bad(format!("run 0's scenario is refused: {e}")))
     }
 
     /// What one run holds in memory while it flies, from run 0 with its
-    /// loop built (its LQG designed): the residual log and the history
-    /// [bytes].
+    /// loop built (its LQG designed) [bytes].
     fn run_bytes(&self) -> Result<f64, CampaignError> {
-        let (resolved, inputs) = self.run_zero()?;
-        let ready = ScenarioRun::new(&resolved, inputs, &self.scenario_origin)
+        let ready = Prepared::from_resolution(self.run_zero()?)
             .map_err(|e| CampaignError::Input(format!("{}: scenario: {e}", self.origin)))?;
-        let width = ready.flown.as_ref().map_or(0, |f| f.telemetry.width());
-        #[allow(clippy::cast_precision_loss)]
-        let (samples, values) = (ready.samples() as f64, (1 + NX + NU + NW + width) as f64);
-        let rows = (resolved.span / resolved.output_interval).ceil() + 1.0;
-        Ok(8.0 * (samples * RESIDUAL_VALUES + rows * values))
+        Ok(ready.memory_bytes())
     }
 
     /// That `jobs` runs flown at once stay within `memory_bytes`; run 0's
@@ -274,12 +263,18 @@ impl Campaign {
         let scenario_path = folder.join(&file.scenario);
         let scenario_origin = scenario_path.display().to_string();
         let scenario_text = read_file(&scenario_path)?;
-        let scenario = Scenario::parse(&scenario_text, &scenario_origin)
-            .map_err(|e| CampaignError::Input(e.to_string()))?;
         let scenario_folder = scenario_path
             .parent()
             .unwrap_or(Path::new(""))
             .to_path_buf();
+        // The scenario as written, checked with its lines and fields named.
+        let written = Resolution::of(&Source::Text {
+            text: &scenario_text,
+            format: Format::Toml,
+            origin: &scenario_origin,
+            folder: &scenario_folder,
+        })
+        .map_err(|e| CampaignError::Input(e.to_string()))?;
         let mut base: Value = toml::from_str::<toml::Table>(&scenario_text)
             .map_err(|e| CampaignError::Input(format!("{scenario_origin}: {e}")))
             .and_then(|t| {
@@ -289,12 +284,17 @@ impl Campaign {
             doc.insert("span".to_owned(), Value::from(span));
         }
         // The base as a run sees it: checked whole before any run.
-        let base_scenario = Scenario::from_json(&base.to_string(), &scenario_origin)
-            .map_err(|e| CampaignError::Input(e.to_string()))?;
-        let (resolved, _) = base_scenario
-            .resolve(&scenario_origin, &scenario_folder)
-            .map_err(|e| CampaignError::Input(e.to_string()))?;
-        let (Some(_), Some(requirement)) = (&scenario.controller, resolved.requirement.clone())
+        let base_text = base.to_string();
+        let resolved = Resolution::of(&Source::Text {
+            text: &base_text,
+            format: Format::Json,
+            origin: &scenario_origin,
+            folder: &scenario_folder,
+        })
+        .map_err(|e| CampaignError::Input(e.to_string()))?
+        .resolved;
+        let (Some(_), Some(requirement)) =
+            (&written.scenario.controller, resolved.requirement.clone())
         else {
             return Err(bad(
                 "scenario",
@@ -329,7 +329,7 @@ impl Campaign {
             design: file.design,
             dispersions,
             campaign_sha256: hex(&Sha256::digest(text.as_bytes())),
-            scenario_sha256: scenario_sha256(&scenario_text, &scenario, &scenario_folder)?,
+            scenario_sha256: scenario_sha256(&scenario_text, &written.scenario, &scenario_folder)?,
             scenario_origin,
             scenario_folder,
             base,

@@ -123,6 +123,12 @@ pub fn metric_columns(runs: &[&CampaignRun]) -> Vec<Column> {
             &|r| r.metrics.as_ref()?.axes.get(k).map(|m| m.worst_ratio),
         );
     }
+    push(
+        "loop largest pole modulus".to_owned(),
+        "1",
+        Some(1.0),
+        &|r| r.metrics.as_ref()?.loop_largest_modulus,
+    );
     for (k, (command, _)) in shape.saturation.iter().enumerate() {
         push(format!("saturation {command}"), "1", None, &|r| {
             r.metrics.as_ref()?.saturation.get(k).map(|s| s.1)
@@ -303,8 +309,9 @@ pub fn write(
         runs_finished: finished,
         runs_failed: list.len() - finished,
         pass_rule: "a run passes when it finished, every judged axis meets the requirement \
-                    (compliance.json's rule) and no test mass reached its gap on any axis; a run \
-                    that failed counts as not passing",
+                    (compliance.json's rule), no test mass reached its gap on any axis and the \
+                    loop flown is stable on the run's truth model; a run that failed counts as \
+                    not passing",
         pass_rate: PassRate {
             passed,
             runs: n,

@@ -32,6 +32,10 @@ pub struct ResidualLog {
 }
 
 impl ResidualLog {
+    /// Values held per control sample: t, and the total and coupling
+    /// accelerations of each test mass on three axes.
+    pub const VALUES_PER_SAMPLE: usize = 1 + 2 * 3 * ASSEMBLIES;
+
     /// A log with room for `samples` samples, so that a run's log is sized
     /// once rather than regrown.
     pub fn with_capacity(samples: usize) -> Self {

@@ -11,7 +11,6 @@ use std::path::Path;
 
 use dfacs_analysis::closed_loop::{BINS_PER_DECADE, ComplianceReport, DesignRecord, LoopFigures};
 use dfacs_analysis::compliance::Requirement;
-use dfacs_analysis::control::loop_model::LoopError;
 use dfacs_core::residual::ResidualLog;
 use serde::Serialize;
 
@@ -69,7 +68,14 @@ pub struct LoopRecord<'a> {
 }
 
 impl<'a> LoopRecord<'a> {
-    pub fn new(flown: &'a FlownLoop) -> Result<Self, LoopError> {
+    /// The record of `flown`, with its figures on the truth model (`None`
+    /// where the loop is not time-invariant at the controller's rate) and
+    /// an LQG's design, as the run judged them.
+    pub fn new(
+        flown: &'a FlownLoop,
+        truth: Option<LoopFigures>,
+        design: Option<DesignRecord<'a>>,
+    ) -> Self {
         let c = &flown.controller;
         let (kind, file) = match &flown.spec.source {
             ControllerSource::Lqg(_) => ("lqg", None),
@@ -94,12 +100,7 @@ impl<'a> LoopRecord<'a> {
                 },
             })
             .collect();
-        let figures = if sensors.at_controller_rate() {
-            Some(LoopFigures::of(&flown.plant, c)?)
-        } else {
-            None
-        };
-        Ok(Self {
+        Self {
             controller: ControllerSummary {
                 kind,
                 file,
@@ -115,9 +116,9 @@ impl<'a> LoopRecord<'a> {
                 computation_delay: flown.spec.computation_delay,
             },
             measurements,
-            flown: figures,
-            design: flown.design.as_ref().map(DesignRecord::new).transpose()?,
-        })
+            flown: truth,
+            design,
+        }
     }
 }
 
@@ -213,8 +214,9 @@ struct AxisCompliance<'a> {
     bins: &'a [dfacs_analysis::compliance::BinVerdict],
 }
 
+/// `compliance.json`'s document.
 #[derive(Serialize)]
-struct ComplianceFile<'a> {
+pub struct ComplianceFile<'a> {
     quantity: &'static str,
     requirement: &'a RequirementSpec,
     estimate: String,
@@ -233,7 +235,20 @@ pub fn write_compliance(
     requirement: &RequirementSpec,
     rate: f64,
 ) -> io::Result<()> {
-    let file = ComplianceFile {
+    let file = compliance_document(report, requirement, rate);
+    write_atomic(path, |out| {
+        serde_json::to_writer_pretty(&mut *out, &file).map_err(io::Error::other)?;
+        writeln!(out)
+    })
+}
+
+/// What `compliance.json` holds of `report` (sampled at `rate` [Hz]).
+pub fn compliance_document<'a>(
+    report: &'a ComplianceReport,
+    requirement: &'a RequirementSpec,
+    rate: f64,
+) -> ComplianceFile<'a> {
+    ComplianceFile {
         quantity: "residual acceleration F_M / m_M of each test mass along its ORF axes [m/s^2/sqrt(Hz)]",
         requirement,
         estimate: format!(
@@ -267,11 +282,7 @@ pub fn write_compliance(
                 bins: &a.verdict.bins,
             })
             .collect(),
-    };
-    write_atomic(path, |out| {
-        serde_json::to_writer_pretty(&mut *out, &file).map_err(io::Error::other)?;
-        writeln!(out)
-    })
+    }
 }
 
 /// Writes `residual.npz`: `t` (N,) and `total`, `coupling` (test masses,

@@ -197,8 +197,9 @@ struct Saturated<'a> {
     samples: f64,
 }
 
+/// `budget.json`'s document.
 #[derive(Serialize)]
-struct BudgetFile<'a> {
+pub struct BudgetFile<'a> {
     quantity: &'static str,
     model: &'static str,
     /// [Hz]
@@ -212,6 +213,15 @@ struct BudgetFile<'a> {
 /// Writes `budget.json`: per residual, each source's share over the band
 /// and the run's agreement with the budget.
 pub fn write_budget_json(path: &Path, report: &BudgetReport) -> io::Result<()> {
+    let file = budget_document(report);
+    write_atomic(path, |out| {
+        serde_json::to_writer_pretty(&mut *out, &file).map_err(io::Error::other)?;
+        writeln!(out)
+    })
+}
+
+/// What `budget.json` holds of `report`.
+pub fn budget_document(report: &BudgetReport) -> BudgetFile<'_> {
     let b = &report.budget;
     let outputs = b
         .outputs
@@ -246,7 +256,7 @@ pub fn write_budget_json(path: &Path, report: &BudgetReport) -> io::Result<()> {
             }
         })
         .collect();
-    let file = BudgetFile {
+    BudgetFile {
         quantity: "residual acceleration F_M / m_M of each test mass along its ORF axes, \
                    one-sided PSD [(m/s^2)^2/Hz]",
         model: "the sampled closed loop (truth parameters, sensors, delays, the flown \
@@ -262,9 +272,5 @@ pub fn write_budget_json(path: &Path, report: &BudgetReport) -> io::Result<()> {
         ),
         agrees: report.agreement.iter().all(|a| a.agrees),
         outputs,
-    };
-    write_atomic(path, |out| {
-        serde_json::to_writer_pretty(&mut *out, &file).map_err(io::Error::other)?;
-        writeln!(out)
-    })
+    }
 }

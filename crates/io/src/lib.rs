@@ -17,7 +17,6 @@ pub mod params;
 pub mod plots;
 pub mod rhs_json;
 pub mod scenario;
-pub mod scenario_run;
 pub mod validation;
 
 /// The names of a frame's three axes, by index.

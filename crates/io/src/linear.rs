@@ -179,6 +179,40 @@ fn provenance() -> Vec<(&'static str, String)> {
     ]
 }
 
+/// Everything `linear.npz` holds: the numeric variables (name, shape, and
+/// values in C order, as numpy keeps arrays), the name lists, and the
+/// provenance strings.
+pub struct NpzContents {
+    pub arrays: Vec<(&'static str, Vec<u64>, Vec<f64>)>,
+    pub names: Vec<(String, Vec<String>)>,
+    pub provenance: Vec<(&'static str, String)>,
+}
+
+/// What `linear.npz` holds of the model, for a writer or a door that hands
+/// the arrays on (the Python package).
+pub fn npz_contents(lin: &Linearization, disc: &Discrete, sensing: &Sensing) -> NpzContents {
+    let mut vars = variables(lin, disc, sensing);
+    vars.push(("input_group_of", Data::Vector(input_group_of())));
+    let arrays = vars
+        .into_iter()
+        .map(|(name, d)| match d {
+            // The transpose's column-major storage is the row-major order.
+            Data::Matrix(m) => (
+                name,
+                vec![m.nrows() as u64, m.ncols() as u64],
+                m.transpose().as_slice().to_vec(),
+            ),
+            Data::Vector(v) => (name, vec![v.len() as u64], v),
+            Data::Scalar(s) => (name, Vec::new(), vec![s]),
+        })
+        .collect();
+    NpzContents {
+        arrays,
+        names: name_lists(lin, sensing),
+        provenance: provenance(),
+    }
+}
+
 /// Writes `linear.npz` (C order, as numpy keeps arrays; names and
 /// provenance as numpy text).
 pub fn write_npz(
@@ -187,30 +221,24 @@ pub fn write_npz(
     disc: &Discrete,
     sensing: &Sensing,
 ) -> io::Result<()> {
-    let mut vars = variables(lin, disc, sensing);
-    vars.push(("input_group_of", Data::Vector(input_group_of())));
-    let flat: Vec<(Vec<u64>, Vec<f64>)> = vars
+    let contents = npz_contents(lin, disc, sensing);
+    let arrays: Vec<npz::Array<'_>> = contents
+        .arrays
         .iter()
-        .map(|(_, d)| match d {
-            // The transpose's column-major storage is the row-major order.
-            Data::Matrix(m) => (
-                vec![m.nrows() as u64, m.ncols() as u64],
-                m.transpose().as_slice().to_vec(),
-            ),
-            Data::Vector(v) => (vec![v.len() as u64], v.clone()),
-            Data::Scalar(s) => (Vec::new(), vec![*s]),
-        })
+        .map(|(name, shape, data)| npz::Array { name, shape, data })
         .collect();
-    let arrays: Vec<npz::Array<'_>> = vars
+    let shapes: Vec<[u64; 1]> = contents
+        .names
         .iter()
-        .zip(&flat)
-        .map(|((name, _), (shape, data))| npz::Array { name, shape, data })
+        .map(|(_, l)| [l.len() as u64])
         .collect();
-    let lists = name_lists(lin, sensing);
-    let shapes: Vec<[u64; 1]> = lists.iter().map(|(_, l)| [l.len() as u64]).collect();
-    let provenance: Vec<(&str, [String; 1])> =
-        provenance().into_iter().map(|(k, v)| (k, [v])).collect();
-    let mut texts: Vec<npz::Text<'_>> = lists
+    let provenance: Vec<(&str, [String; 1])> = contents
+        .provenance
+        .into_iter()
+        .map(|(k, v)| (k, [v]))
+        .collect();
+    let mut texts: Vec<npz::Text<'_>> = contents
+        .names
         .iter()
         .zip(&shapes)
         .map(|((name, values), shape)| npz::Text {

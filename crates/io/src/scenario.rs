@@ -36,6 +36,7 @@ use dfacs_core::params::Params;
 use dfacs_core::rotation::{from_rotation_vector, mul};
 use dfacs_core::simulate::{ControlInput, Integrator};
 use dfacs_core::state::{NU, NW, NX, nominal, quaternion};
+use dfacs_core::{Classified, Kind as ErrorKind};
 use nalgebra::{Vector3, Vector4};
 use serde::de::{self, Deserializer, MapAccess, Visitor};
 use serde::ser::{SerializeMap, Serializer};
@@ -661,6 +662,19 @@ impl fmt::Display for ControlError {
 }
 
 impl std::error::Error for ControlError {}
+
+impl Classified for ControlError {
+    /// A design's own kind (a setting refused is input, a Riccati equation
+    /// without solution a failure); a loop the controller cannot close is
+    /// input, but for an eigenvalue iteration that did not converge.
+    fn kind(&self) -> ErrorKind {
+        match self {
+            ControlError::Design(e) => e.kind(),
+            ControlError::Loop(LoopError::Eigen) => ErrorKind::Failure,
+            ControlError::Loop(_) => ErrorKind::Input,
+        }
+    }
+}
 
 impl Law {
     /// What the driver flies, and the loop behind a `[controller]` (an LQG

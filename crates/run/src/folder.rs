@@ -1,0 +1,281 @@
+//! A judged run written as its run folder: the history (CSV, `.npz`),
+//! `run.json`, the figures, and a complete closed-loop run's files
+//! (`controller.json`, `controller.npz`, `residual.npz`, `loops.npz`,
+//! `compliance.json`, `asd.csv`, `budget.npz`, `budget.json` and their
+//! figures). Every door writes it here, so a folder is the same file for
+//! file whichever door flew it, but for `run.json`'s `door` and wall time.
+
+use std::path::Path;
+
+use dfacs_analysis::closed_loop::{BudgetReport, ComplianceReport};
+use dfacs_analysis::control::noise_budget::residual_row;
+use dfacs_core::Kind;
+use dfacs_core::state::NX;
+use dfacs_io::closed_loop::{
+    LoopRecord, write_compliance, write_controller, write_log, write_spectra,
+};
+use dfacs_io::controller_file;
+use dfacs_io::frequency_domain::{write_budget_json, write_budget_npz, write_loops};
+use dfacs_io::loop_spec::Judged;
+use dfacs_io::output::{FileNote, RunFolder, Status, Table, Work, model_hash};
+use dfacs_io::plots;
+use dfacs_io::scenario::{FlownLoop, Resolved};
+use serde::Serialize;
+
+use crate::{Error, Flown, Stability, Verdict};
+
+/// The program every door records: one program, whichever door.
+const PROGRAM: &str = "dfacs";
+
+type WriteError = Box<dyn std::error::Error>;
+
+/// Everything `run.json` holds.
+#[derive(Serialize)]
+pub struct RunRecord<'a> {
+    pub program: &'static str,
+    pub version: &'static str,
+    /// The door the run came through (`dfacs simulate`, the Python
+    /// package's `dfacs.simulate`).
+    pub door: &'a str,
+    pub model: dfacs_io::output::ModelHash,
+    /// The scenario file, or "embedded default".
+    pub origin: &'a str,
+    pub status: Status,
+    /// The flown loop's stability on the truth model.
+    #[serde(rename = "loop")]
+    pub stability: &'a Stability,
+    pub scenario: &'a Resolved,
+    pub work: Work,
+    pub warnings: &'a [String],
+    /// Each file of the folder and what it holds (none for a run kept in
+    /// memory).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub files: Vec<FileNote>,
+    /// Names and units of the history's columns (CSV header; `t` and the
+    /// columns of `x` in the `.npz`).
+    pub columns: Vec<String>,
+}
+
+impl Flown {
+    /// `run.json`'s record of this run, judged by `verdict`, without its
+    /// file list.
+    pub fn record<'a>(&'a self, verdict: &'a Verdict<'_>, door: &'a str) -> RunRecord<'a> {
+        let telemetry = self.flown.as_ref().map(|f| &f.telemetry);
+        RunRecord {
+            program: PROGRAM,
+            version: env!("CARGO_PKG_VERSION"),
+            door,
+            model: model_hash(),
+            origin: &self.origin,
+            status: verdict.status.clone(),
+            stability: &verdict.stability,
+            scenario: &self.resolved,
+            work: Work::of(&self.outcome, self.wall),
+            warnings: &verdict.warnings,
+            files: Vec::new(),
+            columns: Table::new(&self.outcome.history, telemetry).columns(),
+        }
+    }
+
+    /// Writes the run folder (created by [`RunFolder::create`] before the
+    /// run). A complete run's folder is completed; one that failed, was
+    /// interrupted or whose analysis failed keeps the `INCOMPLETE` marker
+    /// with the reason, beside its history and `run.json`. The error is a
+    /// write that failed (naming the file), or, with `run_errors`, the
+    /// run's own failure of its kind.
+    pub fn write(
+        &self,
+        verdict: &Verdict<'_>,
+        folder: RunFolder,
+        door: &str,
+        run_errors: bool,
+    ) -> Result<(), Error> {
+        let dir = folder.dir().to_path_buf();
+        let incomplete = |why: String, error: Error| {
+            let _ = folder.mark_incomplete(&format!("{why}\n"));
+            Err(error)
+        };
+        if let Err(e) = self.write_files(verdict, &folder, door) {
+            let why = format!("cannot write {e}");
+            let message = format!("{why}; {} is marked INCOMPLETE", dir.display());
+            return incomplete(why, Error::failed(message));
+        }
+        let kept = |why: &str| format!("{why}; the history up to there is in {}", dir.display());
+        let (why, error) = match (&verdict.status, &verdict.failure) {
+            (Status::Complete, None) => {
+                return folder
+                    .complete()
+                    .map_err(|e| Error::failed(format!("cannot finish {}: {e}", dir.display())));
+            }
+            (Status::Failed(why), _) => {
+                let why = format!("the run failed: {why}");
+                let error = Error::failed(kept(&why));
+                (why, error)
+            }
+            (Status::Interrupted(why), _) => {
+                let why = format!("the run was {why}");
+                let error = Error::new(Kind::Interrupted, kept(&why));
+                (why, error)
+            }
+            (Status::Complete, Some(why)) => {
+                let message = format!("{why}; {} is marked INCOMPLETE", dir.display());
+                (why.clone(), Error::failed(message))
+            }
+        };
+        let _ = folder.mark_incomplete(&format!("{why}\n"));
+        if run_errors { Err(error) } else { Ok(()) }
+    }
+
+    fn write_files(
+        &self,
+        verdict: &Verdict<'_>,
+        folder: &RunFolder,
+        door: &str,
+    ) -> Result<(), WriteError> {
+        self.write_history(verdict, folder, door)?;
+        if let Some(log) = &self.per_sample {
+            let telemetry = self.flown.as_ref().map(|f| &f.telemetry);
+            Table::new(log, telemetry).write_npz(&folder.path("samples.npz"))?;
+        }
+        // Only a complete run's log makes spectra that can be read as whole.
+        if let (Status::Complete, Some(flown), Some(record), Some(judged)) =
+            (&verdict.status, &self.flown, &verdict.loops, &self.judged)
+        {
+            self.write_closed_loop(folder.dir(), flown, record, verdict, judged)?;
+        }
+        Ok(())
+    }
+
+    /// The history, `run.json` and the time-series figures.
+    fn write_history(
+        &self,
+        verdict: &Verdict<'_>,
+        folder: &RunFolder,
+        door: &str,
+    ) -> Result<(), WriteError> {
+        let history = &self.outcome.history;
+        let telemetry = self.flown.as_ref().map(|f| &f.telemetry);
+        // The history of a run that stopped early is named so, lest a copy
+        // of it pass for a whole run.
+        let stem = match verdict.status {
+            Status::Complete => "history",
+            Status::Failed(_) | Status::Interrupted(_) => "history.incomplete",
+        };
+        let (csv, npz) = (format!("{stem}.csv"), format!("{stem}.npz"));
+        let table = Table::new(history, telemetry);
+        table.write_csv(&folder.path(&csv))?;
+        table.write_npz(&folder.path(&npz))?;
+        let note = |file: &str, holds: &str| FileNote {
+            file: file.to_owned(),
+            holds: holds.to_owned(),
+        };
+        let mut record = self.record(verdict, door);
+        record.files = vec![
+            note(
+                &csv,
+                &format!(
+                    "t, the {NX} states, u as applied and w per output row, and a flown \
+                     controller's y, u_command, xc and saturated samples per interval; header \
+                     `name [unit]`"
+                ),
+            ),
+            note(
+                &npz,
+                &format!(
+                    "`t` (N,) [s], `x` (N, {NX}), `u`, `w` and the controller's `y`, \
+                     `u_command`, `xc`, `saturated`, each with `NAME_names` and `NAME_units`"
+                ),
+            ),
+            note(
+                "*.png, *.svg",
+                &plots::figure_stems(&self.resolved.plots, self.flown.is_some()).join(", "),
+            ),
+        ];
+        write_json(&folder.path("run.json"), &record)?;
+        plots::render(
+            folder.dir(),
+            history,
+            &self.resolved.params,
+            telemetry,
+            &self.resolved.plots,
+        )?;
+        Ok(())
+    }
+
+    /// The closed-loop files of a complete run.
+    fn write_closed_loop(
+        &self,
+        dir: &Path,
+        flown: &FlownLoop,
+        record: &LoopRecord<'_>,
+        verdict: &Verdict<'_>,
+        judged: &Judged,
+    ) -> Result<(), WriteError> {
+        let plot_spec = &self.resolved.plots;
+        write_controller(&dir.join("controller.json"), record)?;
+        if let Some(figures) = &record.flown {
+            write_loops(&dir.join("loops.npz"), &figures.shapes)?;
+            if plots::wanted(plot_spec, "loops") {
+                plots::loops::write_plot(dir, &figures.shapes, &figures.margins, plot_spec)?;
+            }
+        }
+        controller_file::write_npz(
+            &dir.join("controller.npz"),
+            &flown.controller,
+            &record.provenance(),
+        )?;
+        write_log(&dir.join("residual.npz"), &self.residual)?;
+        let rate = 1.0 / flown.controller.ts;
+        if let (Some(Ok(report)), Some(spec)) = (&verdict.compliance, &self.resolved.requirement) {
+            write_compliance_files(dir, report, spec, judged, rate, plot_spec)?;
+        }
+        if let Some(Ok(report)) = &verdict.budget {
+            write_budget_files(dir, report, judged, plot_spec)?;
+        }
+        Ok(())
+    }
+}
+
+fn write_compliance_files(
+    dir: &Path,
+    report: &ComplianceReport,
+    spec: &dfacs_io::loop_spec::RequirementSpec,
+    judged: &Judged,
+    rate: f64,
+    plot_spec: &dfacs_io::scenario::PlotSpec,
+) -> Result<(), WriteError> {
+    write_compliance(&dir.join("compliance.json"), report, spec, rate)?;
+    write_spectra(&dir.join("asd.csv"), report, &judged.requirement)?;
+    if plots::wanted(plot_spec, "asd") {
+        plots::asd::write_plot(dir, report, &judged.requirement, plot_spec)?;
+    }
+    Ok(())
+}
+
+fn write_budget_files(
+    dir: &Path,
+    report: &BudgetReport,
+    judged: &Judged,
+    plot_spec: &dfacs_io::scenario::PlotSpec,
+) -> Result<(), WriteError> {
+    write_budget_npz(&dir.join("budget.npz"), report)?;
+    write_budget_json(&dir.join("budget.json"), report)?;
+    if plots::wanted(plot_spec, "budget") {
+        let judged_rows: Vec<usize> = judged
+            .axes
+            .iter()
+            .map(|&(test_mass, axis)| residual_row(test_mass, axis))
+            .collect();
+        plots::budget::write_plot(dir, report, &judged.requirement, &judged_rows, plot_spec)?;
+    }
+    Ok(())
+}
+
+/// Writes `value` as pretty JSON and a newline, atomically.
+fn write_json(path: &Path, value: &impl Serialize) -> std::io::Result<()> {
+    use std::io::Write as _;
+    dfacs_io::output::write_atomic(path, |out| {
+        serde_json::to_writer_pretty(&mut *out, value)?;
+        out.write_all(b"\n")
+    })
+}

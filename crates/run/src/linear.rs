@@ -1,0 +1,85 @@
+//! A scenario's linear model, as `dfacs linearize [SCENARIO] [--design]`
+//! writes it and the Python package returns it: the model at the nominal
+//! operating point of its truth (or, with `design`, its LQG's design)
+//! parameters, its zero-order-hold form, its modes, and its outputs (the
+//! scenario's sensors with their delays, or every state).
+
+use dfacs_analysis::linear::discrete::{self, Discrete, DiscreteError};
+use dfacs_analysis::linear::modes::{self, Mode};
+use dfacs_analysis::linear::{Linearization, OperatingPoint, linearize};
+use dfacs_core::params::Params;
+use dfacs_io::linear::Sensing;
+use dfacs_io::scenario::Law;
+
+use crate::{Error, Resolution, Source};
+
+/// The linear model of a scenario (or of given parameters).
+pub struct LinearModel {
+    /// The scenario the parameters and sensors came from (`None`: given
+    /// parameters, every state an output).
+    pub origin: Option<String>,
+    pub linearization: Linearization,
+    pub discrete: Discrete,
+    pub modes: Vec<Mode>,
+    pub sensing: Sensing,
+}
+
+impl LinearModel {
+    /// The model of `source`'s truth parameters, or with `design` of its
+    /// `[design.params]` over them (a `[controller]` scenario's), with its
+    /// sensors and delays as outputs where it flies a `[controller]`.
+    pub fn of_scenario(source: &Source<'_>, design: bool, t0: f64, ts: f64) -> Result<Self, Error> {
+        let resolution = Resolution::of(source)?;
+        let origin = resolution.origin;
+        let (params, sensing) = match resolution.inputs.law {
+            Law::Loop(spec) => {
+                let params = if design {
+                    spec.design_params
+                } else {
+                    resolution.resolved.params
+                };
+                (params, Some((spec.sensors, spec.computation_delay)))
+            }
+            _ if design => {
+                return Err(Error::input(format!(
+                    "--design: {origin} has no [controller] to design"
+                )));
+            }
+            _ => (resolution.resolved.params, None),
+        };
+        let mut model = Self::of_params(&params, t0, ts)?;
+        if let Some((sensors, computation_delay)) = sensing {
+            let states: Vec<usize> = (0..model.linearization.reduced.a.nrows()).collect();
+            model.sensing = Sensing {
+                c: sensors.matrix(&states),
+                outputs: sensors.outputs(),
+                delays: sensors.delays(),
+                computation_delay,
+            };
+        }
+        model.origin = Some(origin);
+        Ok(model)
+    }
+
+    /// The model of `params`, every reduced state an output.
+    pub fn of_params(params: &Params<f64>, t0: f64, ts: f64) -> Result<Self, Error> {
+        if !t0.is_finite() {
+            return Err(Error::input(format!("--t0: must be finite, got {t0}")));
+        }
+        let point = OperatingPoint::nominal(params, t0);
+        let lin = linearize(params, &point).map_err(|e| Error::of(&e))?;
+        let discrete = discrete::zoh(&lin.reduced, ts).map_err(|e| match e {
+            DiscreteError::SampleTime(_) => Error::input(format!("--ts: {e}")),
+            DiscreteError::NonFinite => Error::failed(e.to_string()),
+        })?;
+        let modes = modes::analyse(&lin.reduced, &modes::dofs(params))
+            .map_err(|e| Error::failed(format!("modal analysis: {e}")))?;
+        Ok(Self {
+            origin: None,
+            sensing: Sensing::states(&lin),
+            linearization: lin,
+            discrete,
+            modes,
+        })
+    }
+}

@@ -1,0 +1,319 @@
+//! A flown run judged, once for every door: the loop on the truth model
+//! (closed-loop poles, stability, margins) and an LQG's design, each test
+//! mass's excursion against its gap, the residual acceleration against
+//! the requirement, the run against its linear noise budget, and how
+//! often each command saturated.
+
+use dfacs_analysis::closed_loop::{
+    BudgetReport, ComplianceReport, DesignRecord, Excursion, LoopFigures, analyse, budget_report,
+    excursions,
+};
+use dfacs_analysis::control::loop_model::LoopError;
+use dfacs_analysis::control::noise_budget::NoiseLoop;
+use dfacs_core::blocks;
+use dfacs_core::state::{NU, NW};
+use dfacs_io::closed_loop::LoopRecord;
+use dfacs_io::output::{Status, run_warnings};
+use dfacs_io::scenario::{FlownLoop, NoiseSpec};
+use serde::Serialize;
+
+use crate::Flown;
+
+/// Whether the loop flown closes stably on the truth model.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(tag = "verdict", rename_all = "kebab-case")]
+pub enum Stability {
+    /// The run flies no `[controller]`.
+    NoLoop,
+    /// Every closed-loop pole inside the unit circle.
+    Stable { largest_modulus: f64 },
+    /// Poles on or outside the unit circle: the loop diverges.
+    Unstable {
+        largest_modulus: f64,
+        poles_outside: usize,
+    },
+    /// Not analysed, and why (a multi-rate loop, an interrupted run).
+    NotAnalysed { why: String },
+}
+
+impl Stability {
+    pub fn is_unstable(&self) -> bool {
+        matches!(self, Stability::Unstable { .. })
+    }
+
+    fn of(figures: &LoopFigures) -> Self {
+        let outside = figures
+            .closed_loop_poles
+            .iter()
+            .filter(|p| p.modulus >= 1.0)
+            .count();
+        if outside == 0 {
+            Stability::Stable {
+                largest_modulus: figures.largest_modulus,
+            }
+        } else {
+            Stability::Unstable {
+                largest_modulus: figures.largest_modulus,
+                poles_outside: outside,
+            }
+        }
+    }
+
+    /// The summary's line, and the warning of an unstable loop.
+    pub fn sentence(&self) -> Option<String> {
+        match self {
+            Stability::NoLoop | Stability::Stable { .. } => None,
+            Stability::Unstable {
+                largest_modulus,
+                poles_outside,
+            } => Some(format!(
+                "the flown loop is UNSTABLE on the truth model: {poles_outside} closed-loop \
+                 pole(s) on or outside the unit circle, largest modulus {largest_modulus:.6} \
+                 (controller.json: flown)"
+            )),
+            Stability::NotAnalysed { why } => {
+                Some(format!("the flown loop's stability is not analysed: {why}"))
+            }
+        }
+    }
+}
+
+/// What a run is judged by. Each judgement that could not be made holds
+/// why (a run too short for a spectrum, a loop that is not
+/// time-invariant).
+pub struct Verdict<'a> {
+    pub status: Status,
+    /// The scenario's notes, each test mass that left its gap, an unstable
+    /// loop.
+    pub warnings: Vec<String>,
+    /// The loop flown (`controller.json`): measurements, poles and margins
+    /// on the truth model, an LQG's design.
+    pub loops: Option<LoopRecord<'a>>,
+    pub stability: Stability,
+    /// Each test mass's largest excursion (a flown loop's).
+    pub excursions: Vec<Excursion>,
+    /// The residual acceleration against the requirement (a complete
+    /// `[controller]` run's).
+    pub compliance: Option<Result<ComplianceReport, String>>,
+    /// The run against the loop's linear noise budget (likewise).
+    pub budget: Option<Result<BudgetReport, String>>,
+    /// Per controller output: the control samples it was saturated in.
+    pub saturated: Vec<(String, f64)>,
+    /// Per block of u: the RMS over the control samples of its norm as
+    /// applied (command and noise) [its unit].
+    pub effort: Vec<f64>,
+    /// Why an analysis of a valid loop failed: the folder is written
+    /// without it and marked incomplete.
+    pub failure: Option<String>,
+}
+
+impl Verdict<'_> {
+    /// The requirement met (`None`: not judged).
+    pub fn requirement_met(&self) -> Option<bool> {
+        match &self.compliance {
+            Some(Ok(report)) => Some(report.pass()),
+            _ => None,
+        }
+    }
+
+    /// A complete run that breaks its requirement or flies an unstable
+    /// loop (`--fail-on-violation`).
+    pub fn violated(&self) -> bool {
+        self.requirement_met() == Some(false) || self.stability.is_unstable()
+    }
+}
+
+impl Flown {
+    /// Judges the run.
+    pub fn judge(&self) -> Verdict<'_> {
+        let status = Status::of(self.outcome.error.as_ref());
+        let mut warnings = run_warnings(&self.resolved, &self.outcome.history);
+        let complete = status == Status::Complete;
+        let Some(flown) = &self.flown else {
+            return Verdict {
+                status,
+                warnings,
+                loops: None,
+                stability: Stability::NoLoop,
+                excursions: Vec::new(),
+                compliance: None,
+                budget: None,
+                saturated: Vec::new(),
+                effort: Vec::new(),
+                failure: None,
+            };
+        };
+        let (loops, stability, failure) = if matches!(status, Status::Interrupted(_)) {
+            let why = "the run was interrupted".to_owned();
+            (None, Stability::NotAnalysed { why }, None)
+        } else {
+            match loop_record(flown) {
+                Ok((record, stability)) => (Some(record), stability, None),
+                Err(e) => {
+                    let why = format!("the loop's analysis failed: {e}");
+                    (None, Stability::NotAnalysed { why: why.clone() }, Some(why))
+                }
+            }
+        };
+        if let Some(w) = stability.sentence().filter(|_| stability.is_unstable()) {
+            warnings.push(w);
+        }
+        let rate = 1.0 / flown.controller.ts;
+        let judged = self.judged.as_ref().filter(|_| complete);
+        let compliance = judged.map(|j| {
+            analyse(&self.residual, rate, &j.requirement, &j.axes, j.alpha)
+                .map_err(|e| format!("no spectrum: {e}"))
+        });
+        let saturated = self.saturated();
+        let budget = judged.map(|j| {
+            let (asd_u, asd_w) = self
+                .resolved
+                .noise
+                .as_ref()
+                .map_or(([0.0; NU], [0.0; NW]), NoiseSpec::asd);
+            let noise_loop = NoiseLoop::new(
+                &flown.plant,
+                &flown.controller,
+                &flown.spec.sensors,
+                &asd_u,
+                &asd_w,
+                &self.resolved.params,
+            )
+            .map_err(|e| format!("no noise budget: {e}"))?;
+            let commands = (flown.controller.outputs.as_slice(), saturated);
+            budget_report(
+                &noise_loop,
+                &self.residual,
+                rate,
+                j.requirement.band,
+                commands,
+            )
+            .map_err(|e| format!("no noise budget: {e}"))
+        });
+        #[allow(clippy::cast_precision_loss)]
+        let samples = self.residual.t.len().max(1) as f64;
+        let effort = blocks::U
+            .iter()
+            .map(|b| {
+                let sum: f64 = self
+                    .effort
+                    .get(b.start..b.start + b.len)
+                    .unwrap_or(&[])
+                    .iter()
+                    .sum();
+                (sum / samples).sqrt()
+            })
+            .collect();
+        Verdict {
+            status,
+            warnings,
+            loops,
+            stability,
+            excursions: excursions(&self.residual, &self.resolved.housing.gap),
+            compliance,
+            budget,
+            saturated: flown
+                .controller
+                .outputs
+                .iter()
+                .cloned()
+                .zip(saturated.iter().copied())
+                .collect(),
+            effort,
+            failure,
+        }
+    }
+}
+
+/// Why a judgement was not made, where it was tried.
+fn not_judged<T>(judgement: &Option<Result<T, String>>) -> Option<&String> {
+    match judgement {
+        Some(Err(why)) => Some(why),
+        _ => None,
+    }
+}
+
+/// The loop's record (its figures on the truth model where it is
+/// time-invariant at the controller's rate, an LQG's design) and its
+/// stability.
+fn loop_record(flown: &FlownLoop) -> Result<(LoopRecord<'_>, Stability), LoopError> {
+    let truth = if flown.spec.sensors.at_controller_rate() {
+        Some(LoopFigures::of(&flown.plant, &flown.controller)?)
+    } else {
+        None
+    };
+    let stability = truth.as_ref().map_or_else(
+        || Stability::NotAnalysed {
+            why: "a sensor samples slower than the controller, so the loop is periodic rather \
+                  than time-invariant at the controller's rate"
+                .to_owned(),
+        },
+        Stability::of,
+    );
+    let design = flown.design.as_ref().map(DesignRecord::new).transpose()?;
+    Ok((LoopRecord::new(flown, truth, design), stability))
+}
+
+impl Verdict<'_> {
+    /// The verdict as one JSON document, for a door that hands it on (the
+    /// Python result): `stability`, `excursions`, `saturated`, `effort`,
+    /// `warnings`, and the documents of `controller.json` (`loops`),
+    /// `compliance.json` and `budget.json`, or why each was not made.
+    pub fn to_json(&self, flown: &Flown) -> Result<serde_json::Value, serde_json::Error> {
+        use serde_json::{Value, json, to_value};
+        let made = |judged: Option<Result<Value, serde_json::Error>>, not: Option<&String>| match (
+            judged, not,
+        ) {
+            (Some(v), _) => v,
+            (None, Some(why)) => Ok(json!({ "not_judged": why })),
+            (None, None) => Ok(Value::Null),
+        };
+        let rate = flown.flown.as_ref().map_or(0.0, |f| 1.0 / f.controller.ts);
+        let compliance = match (&self.compliance, &flown.resolved.requirement) {
+            (Some(Ok(report)), Some(spec)) => Some(to_value(
+                dfacs_io::closed_loop::compliance_document(report, spec, rate),
+            )),
+            _ => None,
+        };
+        let budget = match &self.budget {
+            Some(Ok(report)) => Some(to_value(dfacs_io::frequency_domain::budget_document(
+                report,
+            ))),
+            _ => None,
+        };
+        let excursions: Vec<Value> = self
+            .excursions
+            .iter()
+            .map(|e| {
+                json!({
+                    "offset": e.offset,
+                    "share_of_gap": e.share_of_gap,
+                    "axis": dfacs_io::AXES[e.axis],
+                })
+            })
+            .collect();
+        let effort: serde_json::Map<String, Value> = blocks::U
+            .iter()
+            .zip(&self.effort)
+            .map(|(b, v)| (b.name.to_owned(), json!(v)))
+            .collect();
+        let saturated: serde_json::Map<String, Value> = self
+            .saturated
+            .iter()
+            .map(|(command, n)| (command.clone(), json!(n)))
+            .collect();
+        Ok(json!({
+            "requirement_met": self.requirement_met(),
+            "violated": self.violated(),
+            "stability": to_value(&self.stability)?,
+            "loops": self.loops.as_ref().map(to_value).transpose()?,
+            "excursions": excursions,
+            "compliance": made(compliance, not_judged(&self.compliance))?,
+            "budget": made(budget, not_judged(&self.budget))?,
+            "saturated": saturated,
+            "effort": effort,
+            "warnings": self.warnings,
+            "failure": self.failure,
+        }))
+    }
+}

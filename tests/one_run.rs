@@ -1,0 +1,105 @@
+//! One run, one verdict: every door (the command line, the Python package,
+//! the campaign, the tests) goes through the run library (`dfacs-run`)
+//! from a scenario to a judged run, and its errors keep their kind.
+
+mod common;
+
+use std::path::Path;
+
+use common::{dfacs, outcome};
+
+/// The steps from a scenario to a judged run that only the run library
+/// takes: reading, resolving and preparing a scenario, and judging a run.
+const WIRING: [&str; 6] = [
+    "ScenarioRun::new",
+    ".resolve(",
+    "Scenario::parse",
+    "analyse(",
+    "excursions(",
+    "budget_report(",
+];
+
+/// The lines of the files under `dir` (Rust and Python) that take one of
+/// those steps by hand, as `grep -rnE` of the issue counts them
+/// (`analyse(` as a whole word).
+fn wiring_sites(dir: &Path, own: &Path, sites: &mut Vec<String>) {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let path = entry.path();
+        if path.is_dir() {
+            wiring_sites(&path, own, sites);
+            continue;
+        }
+        let source = path
+            .extension()
+            .is_some_and(|e| e == "rs" || e == "py");
+        if !source || path == own {
+            continue;
+        }
+        let text = std::fs::read_to_string(&path).unwrap_or_default();
+        for (n, line) in text.lines().enumerate() {
+            let by_hand = WIRING.iter().any(|needle| {
+                line.match_indices(needle).any(|(at, _)| {
+                    *needle != "analyse("
+                        || !line[..at]
+                            .chars()
+                            .next_back()
+                            .is_some_and(|c| c.is_alphanumeric() || c == '_')
+                })
+            });
+            if by_hand {
+                sites.push(format!("{}:{}: {}", path.display(), n + 1, line.trim()));
+            }
+        }
+    }
+}
+
+#[test]
+fn no_door_sets_up_or_judges_a_run_by_hand() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    // This file names the steps it looks for.
+    let own = root.join(file!());
+    let mut sites = Vec::new();
+    for dir in ["src", "python/src", "crates/campaign", "tests"] {
+        wiring_sites(&root.join(dir), &own, &mut sites);
+    }
+    assert!(sites.is_empty(), "wired by hand:\n{}", sites.join("\n"));
+    // The search finds what it looks for: the run library takes the steps.
+    let mut library = Vec::new();
+    wiring_sites(&root.join("crates/run/src"), &own, &mut library);
+    assert!(library.len() >= 5, "{library:?}");
+}
+
+/// A design whose Riccati equation has no solution is a failure of the
+/// run (exit status 1), not refused input, and says which equation.
+#[test]
+fn a_failed_riccati_design_exits_1_with_its_message() {
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let scenario = include_str!("../scenarios/taiji-closed-loop.toml")
+        .replace("span = 86400.0", "span = 10.0")
+        .replace("estimator_ratio = 3.0 ", "estimator_ratio = 1e-9 ");
+    let file = dir.path().join("slow-estimator.toml");
+    std::fs::write(&file, scenario).expect("writes");
+    let out = dir.path().join("run");
+    let (code, stdout, stderr) = outcome(dfacs(&[
+        "simulate",
+        "-o",
+        common::path(&out),
+        common::path(&file),
+    ]));
+    assert_eq!(code, 1, "{stderr}");
+    assert!(stdout.is_empty(), "{stdout}");
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert!(
+        stderr.starts_with("dfacs: error: ")
+            && stderr.contains("slow-estimator.toml: controller: estimator: Riccati equation"),
+        "{stderr}"
+    );
+    // The design fails before the run folder is made.
+    assert!(!out.exists());
+    // `scenario --check` designs the loop too, and says the same.
+    let (code, _, check) = outcome(dfacs(&["scenario", "--check", common::path(&file)]));
+    assert_eq!((code, check.as_str()), (1, stderr.as_str()));
+}
