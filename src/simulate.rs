@@ -243,6 +243,8 @@ fn write_closed_loop(
     controller_file::write_npz(
         &dir.join("controller.npz"),
         &flown.controller,
+        &flown.limits,
+        flown.spec.computation_delay,
         &record.provenance(),
     )?;
     write_log(&dir.join("residual.npz"), log)?;

@@ -2,27 +2,45 @@
 //! `.npz` (numpy), `.json` or `.mat` (MATLAB level 5), with the variables
 //! `Ac`, `Bc`, `Cc`, `Dc` (matrices), `Ts` (scalar), optionally `cc` (the
 //! state update's constant term, zeros without it), `input_names` and
-//! `output_names` (text: numpy strings in `.npz`, lists in JSON; a `.mat`
-//! carries numbers only, so its names come from the scenario). `dfacs
-//! simulate` writes every controller it flies as `controller.npz` in this
-//! form, which reads back bit for bit.
+//! `output_names` (text: numpy strings in `.npz`, lists in JSON, a cell
+//! array of char or a char matrix with one name per row in `.mat`; without
+//! them the scenario names the signals), and how it flies: `saturation`
+//! (each output's authority, in the output's unit; `inf`, or `null` in
+//! JSON, for none) and `computation_delay` (samples between a command's
+//! computation and its application). Without these two the outputs are
+//! unlimited and the delay is the scenario's. `dfacs simulate` writes every
+//! controller it flies as `controller.npz` in this form, saturation and
+//! delay included, which flies again bit for bit.
 
 use std::io::{self, Cursor, Read, Write};
 use std::path::Path;
 
+use dfacs_analysis::control::loop_model::MAX_COMPUTATION_DELAY;
 use dfacs_analysis::control::state_space::StateSpace;
+use dfacs_core::error::Num;
 use nalgebra::{DMatrix, DVector};
 use serde::Deserialize;
 
 use crate::output::{npz, write_atomic};
 
+mod mat;
+
+/// The extensions of controller files, and the words that say so.
+const EXTENSIONS: [&str; 3] = ["npz", "json", "mat"];
+const KINDS: &str = "a controller file is .npz, .json or .mat";
+
 /// Largest controller file read.
 pub const MAX_CONTROLLER_BYTES: u64 = 256 << 20;
 
-/// A controller read, its names possibly missing (`.mat`).
+/// A controller read, its names possibly missing, and what it says of its
+/// flight where it says it.
 pub struct ControllerFile {
     pub controller: StateSpace,
     pub has_names: bool,
+    /// Each output's authority (inf: unlimited).
+    pub saturation: Option<Vec<f64>>,
+    /// Samples between a command's computation and its application.
+    pub computation_delay: Option<usize>,
 }
 
 /// Why a controller file is refused: the variable (or none) and the reason.
@@ -49,22 +67,52 @@ fn err(variable: &str, message: impl Into<String>) -> FileError {
     }
 }
 
-/// The variables of a file, by name.
-struct Variables {
-    matrices: Vec<(String, DMatrix<f64>)>,
-    texts: Vec<(String, Vec<String>)>,
+/// A variable of a file, as read.
+enum Value {
+    Numbers(DMatrix<f64>),
+    Texts(Vec<String>),
+    /// What it holds where the reader does not take that (`a struct
+    /// (class 2)`): refused only if the controller needs it.
+    Unread(String),
 }
 
+/// The variables of a file, by name (the first of a name counts).
+struct Variables(Vec<(String, Value)>);
+
 impl Variables {
-    fn matrix(&self, name: &str) -> Option<&DMatrix<f64>> {
-        self.matrices
-            .iter()
-            .find(|(n, _)| n == name)
-            .map(|(_, m)| m)
+    fn get(&self, name: &str) -> Option<&Value> {
+        self.0.iter().find(|(n, _)| n == name).map(|(_, v)| v)
+    }
+
+    fn matrix(&self, name: &str) -> Result<Option<&DMatrix<f64>>, FileError> {
+        match self.get(name) {
+            None => Ok(None),
+            Some(Value::Numbers(m)) => Ok(Some(m)),
+            Some(Value::Texts(_)) => Err(err(name, "must be numbers, got text")),
+            Some(Value::Unread(what)) => Err(err(
+                name,
+                format!("{what} is not read: save it as a double (float64) matrix"),
+            )),
+        }
     }
 
     fn required(&self, name: &str) -> Result<&DMatrix<f64>, FileError> {
-        self.matrix(name).ok_or_else(|| err(name, "missing"))
+        self.matrix(name)?.ok_or_else(|| err(name, "missing"))
+    }
+
+    fn texts(&self, name: &str) -> Result<Option<Vec<String>>, FileError> {
+        match self.get(name) {
+            None => Ok(None),
+            Some(Value::Texts(t)) => Ok(Some(t.clone())),
+            Some(Value::Numbers(_)) => Err(err(name, "must be text (names), got numbers")),
+            Some(Value::Unread(what)) => Err(err(
+                name,
+                format!(
+                    "{what} is not read: save the names as a cell array of char (or a char \
+                     matrix, one name per row; numpy strings in an .npz)"
+                ),
+            )),
+        }
     }
 
     fn into_controller(self) -> Result<ControllerFile, FileError> {
@@ -81,7 +129,7 @@ impl Variables {
         let c = self.required("Cc")?.clone();
         let d = self.required("Dc")?.clone();
         let n = a.nrows();
-        let affine = match self.matrix("cc") {
+        let affine = match self.matrix("cc")? {
             Some(v) if v.nrows() == 1 || v.ncols() == 1 => DVector::from_column_slice(v.as_slice()),
             Some(v) => {
                 return Err(err(
@@ -91,13 +139,15 @@ impl Variables {
             }
             None => DVector::zeros(n),
         };
-        let names = |key: &str| {
-            self.texts
-                .iter()
-                .find(|(k, _)| k == key)
-                .map(|(_, v)| v.clone())
-        };
-        let (inputs, outputs) = (names("input_names"), names("output_names"));
+        let saturation = self
+            .matrix("saturation")?
+            .map(|s| saturation(s, c.nrows()))
+            .transpose()?;
+        let computation_delay = self
+            .matrix("computation_delay")?
+            .map(computation_delay)
+            .transpose()?;
+        let (inputs, outputs) = (self.texts("input_names")?, self.texts("output_names")?);
         let has_names = inputs.is_some() && outputs.is_some();
         Ok(ControllerFile {
             controller: StateSpace {
@@ -111,12 +161,74 @@ impl Variables {
                 ts,
             },
             has_names,
+            saturation,
+            computation_delay,
         })
     }
 }
 
+/// `saturation`: one authority per output (rows of `Cc`), positive or inf.
+fn saturation(values: &DMatrix<f64>, outputs: usize) -> Result<Vec<f64>, FileError> {
+    if values.nrows() > 1 && values.ncols() > 1 {
+        return Err(err(
+            "saturation",
+            format!(
+                "must be a vector, got {} x {}",
+                values.nrows(),
+                values.ncols()
+            ),
+        ));
+    }
+    if values.len() != outputs {
+        return Err(err(
+            "saturation",
+            format!(
+                "gives {} values for the {outputs} outputs (rows of Cc)",
+                values.len()
+            ),
+        ));
+    }
+    if let Some(k) = values.iter().position(|v| v.is_nan() || *v <= 0.0) {
+        return Err(err(
+            &format!("saturation[{k}]"),
+            format!(
+                "an authority must be positive (inf: unlimited), got {}",
+                Num(values[k])
+            ),
+        ));
+    }
+    Ok(values.iter().copied().collect())
+}
+
+/// `computation_delay`: a whole number of samples within
+/// [`MAX_COMPUTATION_DELAY`].
+fn computation_delay(value: &DMatrix<f64>) -> Result<usize, FileError> {
+    let bad = |got: String| {
+        err(
+            "computation_delay",
+            format!(
+                "must be a whole number of samples from 0 to {MAX_COMPUTATION_DELAY}, got {got}"
+            ),
+        )
+    };
+    let &[v] = value.as_slice() else {
+        return Err(bad(format!("{} values", value.len())));
+    };
+    #[allow(clippy::cast_precision_loss)]
+    if !(v >= 0.0 && v <= MAX_COMPUTATION_DELAY as f64 && v.fract() == 0.0) {
+        return Err(bad(Num(v).to_string()));
+    }
+    // A whole number within 0..=MAX_COMPUTATION_DELAY, checked above.
+    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+    Ok(v as usize)
+}
+
 /// Reads a controller file by its extension.
 pub fn read(path: &Path) -> Result<ControllerFile, FileError> {
+    let extension = path.extension().and_then(|e| e.to_str()).unwrap_or("");
+    if !EXTENSIONS.contains(&extension) {
+        return Err(err("", format!("{}: {KINDS}", path.display())));
+    }
     let file = std::fs::File::open(path)
         .map_err(|e| err("", format!("cannot read {}: {e}", path.display())))?;
     let mut bytes = Vec::new();
@@ -132,20 +244,20 @@ pub fn read(path: &Path) -> Result<ControllerFile, FileError> {
             ),
         ));
     }
-    let extension = path.extension().and_then(|e| e.to_str()).unwrap_or("");
+    parse(&bytes, extension).map_err(|e| FileError {
+        message: format!("{} (in {})", e.message, path.display()),
+        ..e
+    })
+}
+
+/// Reads the bytes of a controller file of `extension` (`npz`, `json`,
+/// `mat`).
+pub fn parse(bytes: &[u8], extension: &str) -> Result<ControllerFile, FileError> {
     let variables = match extension {
-        "npz" => read_npz(&bytes)?,
-        "json" => read_json(&bytes)?,
-        "mat" => read_mat(&bytes)?,
-        _ => {
-            return Err(err(
-                "",
-                format!(
-                    "{}: a controller file is .npz, .json or .mat",
-                    path.display()
-                ),
-            ));
-        }
+        "npz" => read_npz(bytes)?,
+        "json" => read_json(bytes)?,
+        "mat" => Variables(mat::read(bytes)?),
+        _ => return Err(err("", KINDS)),
     };
     variables.into_controller()
 }
@@ -163,6 +275,11 @@ struct JsonController {
     cc: Option<Vec<f64>>,
     input_names: Vec<String>,
     output_names: Vec<String>,
+    /// null: unlimited (JSON has no inf).
+    #[serde(default)]
+    saturation: Option<Vec<Option<f64>>>,
+    #[serde(default)]
+    computation_delay: Option<f64>,
 }
 
 /// A matrix from rows; `cols` where there are no rows to tell.
@@ -186,26 +303,31 @@ fn read_json(bytes: &[u8]) -> Result<Variables, FileError> {
     let j: JsonController = serde_path_to_error::deserialize(&mut de)
         .map_err(|e| err(&e.path().to_string(), e.inner().to_string()))?;
     let (n, m) = (j.Ac.len(), j.input_names.len());
-    let mut matrices = vec![
-        ("Ac".to_owned(), from_rows("Ac", &j.Ac, n)?),
-        ("Bc".to_owned(), from_rows("Bc", &j.Bc, m)?),
-        ("Cc".to_owned(), from_rows("Cc", &j.Cc, n)?),
-        ("Dc".to_owned(), from_rows("Dc", &j.Dc, m)?),
-        ("Ts".to_owned(), DMatrix::from_element(1, 1, j.Ts)),
+    let column = |v: &[f64]| DMatrix::from_column_slice(v.len(), 1, v);
+    let mut vars = vec![
+        ("Ac", from_rows("Ac", &j.Ac, n)?),
+        ("Bc", from_rows("Bc", &j.Bc, m)?),
+        ("Cc", from_rows("Cc", &j.Cc, n)?),
+        ("Dc", from_rows("Dc", &j.Dc, m)?),
+        ("Ts", DMatrix::from_element(1, 1, j.Ts)),
     ];
     if let Some(cc) = j.cc {
-        matrices.push((
-            "cc".to_owned(),
-            DMatrix::from_column_slice(cc.len(), 1, &cc),
-        ));
+        vars.push(("cc", column(&cc)));
     }
-    Ok(Variables {
-        matrices,
-        texts: vec![
-            ("input_names".to_owned(), j.input_names),
-            ("output_names".to_owned(), j.output_names),
-        ],
-    })
+    if let Some(limits) = j.saturation {
+        let limits: Vec<f64> = limits.iter().map(|l| l.unwrap_or(f64::INFINITY)).collect();
+        vars.push(("saturation", column(&limits)));
+    }
+    if let Some(delay) = j.computation_delay {
+        vars.push(("computation_delay", DMatrix::from_element(1, 1, delay)));
+    }
+    let mut vars: Vec<(String, Value)> = vars
+        .into_iter()
+        .map(|(name, m)| (name.to_owned(), Value::Numbers(m)))
+        .collect();
+    vars.push(("input_names".to_owned(), Value::Texts(j.input_names)));
+    vars.push(("output_names".to_owned(), Value::Texts(j.output_names)));
+    Ok(Variables(vars))
 }
 
 /// The header fields of an `.npy`: descr, Fortran order, shape; and where
@@ -250,13 +372,42 @@ fn npy_header(name: &str, bytes: &[u8]) -> Result<(String, bool, Vec<usize>, usi
     Ok((descr, fortran, shape, start + len))
 }
 
+/// The kind (`f`, `i`, `u`) and width in bytes of a numpy number type that
+/// reads as f64: little-endian floats of 4 or 8 bytes, integers of 1 to 8.
+fn npy_number(descr: &str) -> Option<(u8, usize)> {
+    let kind = descr
+        .strip_prefix('<')
+        .or_else(|| descr.strip_prefix('|'))?;
+    let width = kind.get(1..)?.parse::<usize>().ok()?;
+    match (*kind.as_bytes().first()?, width) {
+        (b'f', 4 | 8) => Some((b'f', width)),
+        (k @ (b'i' | b'u'), 1 | 2 | 4 | 8) => Some((k, width)),
+        _ => None,
+    }
+}
+
+/// One number of `kind` from its `bytes` (as many as its width).
+fn npy_value(kind: u8, bytes: &[u8]) -> f64 {
+    // Sign-extend a negative integer into the 8 bytes.
+    let negative = kind == b'i' && bytes.last().is_some_and(|b| b & 0x80 != 0);
+    let mut word = [if negative { 0xff } else { 0 }; 8];
+    for (w, b) in word.iter_mut().zip(bytes) {
+        *w = *b;
+    }
+    // numpy's own conversion of its integer types to float64.
+    #[allow(clippy::cast_precision_loss)]
+    match (kind, bytes.len()) {
+        (b'f', 4) => f64::from(f32::from_le_bytes([word[0], word[1], word[2], word[3]])),
+        (b'f', _) => f64::from_le_bytes(word),
+        (b'i', _) => i64::from_le_bytes(word) as f64,
+        _ => u64::from_le_bytes(word) as f64,
+    }
+}
+
 fn read_npz(bytes: &[u8]) -> Result<Variables, FileError> {
     let mut zip = zip::ZipArchive::new(Cursor::new(bytes))
         .map_err(|e| err("", format!("not an .npz (zip) archive: {e}")))?;
-    let mut vars = Variables {
-        matrices: Vec::new(),
-        texts: Vec::new(),
-    };
+    let mut vars = Vec::new();
     for i in 0..zip.len() {
         let mut entry = zip.by_index(i).map_err(|e| {
             err(
@@ -277,15 +428,23 @@ fn read_npz(bytes: &[u8]) -> Result<Variables, FileError> {
             )
         })?;
         let (descr, fortran, shape, start) = npy_header(&name, &data)?;
-        let count: usize = shape.iter().product();
+        let count = shape
+            .iter()
+            .try_fold(1usize, |n, &d| n.checked_mul(d))
+            .ok_or_else(|| err(&name, "a shape too large"))?;
         let payload = data.get(start..).unwrap_or_default();
         if let Some(width) = descr.strip_prefix("<U") {
-            let width: usize = width.parse().map_err(|_| err(&name, "bad text width"))?;
-            if payload.len() < count * width * 4 {
+            let bytes = width
+                .parse::<usize>()
+                .ok()
+                .and_then(|w| w.checked_mul(4))
+                .filter(|&w| w > 0)
+                .ok_or_else(|| err(&name, "bad text width"))?;
+            if count.checked_mul(bytes).is_none_or(|n| payload.len() < n) {
                 return Err(err(&name, "truncated text"));
             }
             let texts = payload
-                .chunks_exact(width * 4)
+                .chunks_exact(bytes)
                 .take(count)
                 .map(|chunk| {
                     chunk
@@ -296,32 +455,29 @@ fn read_npz(bytes: &[u8]) -> Result<Variables, FileError> {
                         .collect()
                 })
                 .collect();
-            vars.texts.push((name, texts));
+            vars.push((name, Value::Texts(texts)));
             continue;
         }
-        if descr != "<f8" {
-            return Err(err(
-                &name,
-                format!("must be float64 (numpy <f8) or text, got {descr}"),
-            ));
-        }
-        if payload.len() < count * 8 {
+        let Some((kind, width)) = npy_number(&descr) else {
+            let what = format!("a numpy {descr} array");
+            vars.push((name, Value::Unread(what)));
+            continue;
+        };
+        let Some(payload) = count.checked_mul(width).and_then(|n| payload.get(..n)) else {
             return Err(err(&name, "truncated data"));
-        }
+        };
         let values: Vec<f64> = payload
-            .chunks_exact(8)
-            .take(count)
-            .map(|c| f64::from_le_bytes([c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7]]))
+            .chunks_exact(width)
+            .map(|c| npy_value(kind, c))
             .collect();
         let (rows, cols) = match shape.as_slice() {
             [] => (1, 1),
             [n] => (*n, 1),
             [r, c] => (*r, *c),
             _ => {
-                return Err(err(
-                    &name,
-                    format!("has {} dimensions, at most 2", shape.len()),
-                ));
+                let what = format!("an array of {} dimensions", shape.len());
+                vars.push((name, Value::Unread(what)));
+                continue;
             }
         };
         let matrix = if fortran {
@@ -329,45 +485,31 @@ fn read_npz(bytes: &[u8]) -> Result<Variables, FileError> {
         } else {
             DMatrix::from_row_slice(rows, cols, &values)
         };
-        vars.matrices.push((name, matrix));
+        vars.push((name, Value::Numbers(matrix)));
     }
-    Ok(vars)
+    Ok(Variables(vars))
 }
 
-fn read_mat(bytes: &[u8]) -> Result<Variables, FileError> {
-    let file = mat5::MatFile::read_bytes(bytes).map_err(|e| {
-        err(
-            "",
-            format!("not a MATLAB level-5 .mat (save with -v6 or -v7 uncompressed): {e}"),
-        )
-    })?;
-    let mut matrices = Vec::new();
-    for array in file.arrays {
-        if let mat5::Matrix::Dense(dense) = array.matrix
-            && let mat5::Values::F64(values) = dense.values
-        {
-            matrices.push((
-                array.name,
-                DMatrix::from_column_slice(dense.rows, dense.cols, &values),
-            ));
-        }
-    }
-    Ok(Variables {
-        matrices,
-        texts: Vec::new(),
-    })
-}
-
-/// Writes `controller` as `.npz` (numpy's C order; names as numpy text),
-/// with `notes`, text scalars that say where it came from (ignored when
-/// read).
-pub fn write_npz(path: &Path, controller: &StateSpace, notes: &[(&str, String)]) -> io::Result<()> {
+/// Writes `controller` as `.npz` (numpy's C order; names as numpy text)
+/// with its flight: each output's authority `saturation` (inf: unlimited)
+/// and the `computation_delay` in samples; and `notes`, text scalars that
+/// say where it came from (ignored when read).
+pub fn write_npz(
+    path: &Path,
+    controller: &StateSpace,
+    saturation: &[f64],
+    computation_delay: usize,
+    notes: &[(&str, String)],
+) -> io::Result<()> {
     let matrix = |m: &DMatrix<f64>| {
         (
             vec![m.nrows() as u64, m.ncols() as u64],
             m.transpose().as_slice().to_vec(),
         )
     };
+    // A delay is at most MAX_COMPUTATION_DELAY: exact as a double.
+    #[allow(clippy::cast_precision_loss)]
+    let delay = computation_delay as f64;
     let flat = [
         ("Ac", matrix(&controller.a)),
         ("Bc", matrix(&controller.b)),
@@ -381,6 +523,11 @@ pub fn write_npz(path: &Path, controller: &StateSpace, notes: &[(&str, String)])
             ),
         ),
         ("Ts", (Vec::new(), vec![controller.ts])),
+        (
+            "saturation",
+            (vec![saturation.len() as u64], saturation.to_vec()),
+        ),
+        ("computation_delay", (Vec::new(), vec![delay])),
     ];
     let arrays: Vec<npz::Array<'_>> = flat
         .iter()

@@ -79,9 +79,10 @@ pub enum ControllerKind {
 pub struct ControllerSpec {
     #[serde(rename = "type", default)]
     pub kind: ControllerKind,
-    /// Samples between a command's computation and its application.
-    #[serde(default)]
-    pub computation_delay: u32,
+    /// Samples between a command's computation and its application (a
+    /// file's own where it gives one and this does not; 0 without either).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub computation_delay: Option<u32>,
     /// LQG: the sample period [s] (a file's controller has its own `Ts`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sample_period: Option<f64>,
@@ -103,7 +104,8 @@ pub struct ControllerSpec {
     pub input_names: Option<Vec<String>>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub output_names: Option<Vec<String>>,
-    /// State space: authority per entry of u, by block (none: unlimited).
+    /// State space: authority per entry of u, by block, over the file's
+    /// own `saturation` (without either: unlimited).
     #[serde(default, skip_serializing_if = "NamedBlocks::is_empty")]
     pub saturation: NamedBlocks<InputBlocks>,
 }
@@ -246,8 +248,15 @@ fn unused(given: bool, field: &str, kind: &str) -> Result<(), FieldError> {
 }
 
 impl ControllerSpec {
-    /// The LQG spec or the file's controller; `folder` is the scenario's.
-    fn source(&self, folder: &Path) -> Result<ControllerSource, FieldError> {
+    /// The LQG spec or the file's controller, and the computation delay
+    /// flown; `folder` is the scenario's. A setting of the scenario that
+    /// overrides a different one of the file is noted in `notes`.
+    fn source(
+        &self,
+        folder: &Path,
+        notes: &mut Vec<String>,
+    ) -> Result<(ControllerSource, usize), FieldError> {
+        let delay = self.computation_delay.map(|d| d as usize);
         let f = |name: &str| format!("controller.{name}");
         match self.kind {
             ControllerKind::Lqg => {
@@ -271,7 +280,7 @@ impl ControllerSpec {
                     ),
                     other => (f("type"), other.to_string()),
                 })?;
-                Ok(ControllerSource::Lqg(spec))
+                Ok((ControllerSource::Lqg(spec), delay.unwrap_or(0)))
             }
             ControllerKind::StateSpace => {
                 for (given, name) in [
@@ -316,32 +325,81 @@ impl ControllerSpec {
                     .map_err(|e| (format!("controller.file: {}", e.field), e.message))?;
                 let entries =
                     output_entries(&controller).map_err(|e| (f("output_names"), e.to_string()))?;
-                let authority: [f64; NU] = {
-                    let mut a = [f64::INFINITY; NU];
+                // The scenario's authority where it names the block.
+                let authority: [Option<f64>; NU] = {
+                    let mut a = [None; NU];
                     let given: [f64; NU] = self.saturation.flat();
                     for (block, _) in &self.saturation.entries {
                         for i in dfacs_core::blocks::range(block) {
-                            a[i] = given[i];
+                            a[i] = Some(given[i]);
                         }
                     }
                     a
                 };
-                if let Some(k) = authority.iter().position(|v| v.is_nan() || *v <= 0.0) {
+                if let Some((k, v)) = authority
+                    .iter()
+                    .enumerate()
+                    .find_map(|(k, v)| v.filter(|v| v.is_nan() || *v <= 0.0).map(|v| (k, v)))
+                {
                     return Err((
                         f("saturation"),
                         format!(
                             "entry {}: an authority must be positive, got {}",
                             dfacs_core::layout::names::U.get(k).unwrap_or(&"?"),
-                            Num(authority[k])
+                            Num(v)
                         ),
                     ));
                 }
-                let limits = entries.iter().map(|&i| authority[i]).collect();
-                Ok(ControllerSource::File {
-                    path,
-                    controller: Box::new(controller),
-                    limits,
-                })
+                let mut overridden = Vec::new();
+                let limits = entries
+                    .iter()
+                    .enumerate()
+                    .map(|(j, &i)| {
+                        let own = read.saturation.as_ref().and_then(|s| s.get(j).copied());
+                        match (authority[i], own) {
+                            (Some(given), Some(own)) => {
+                                if given != own {
+                                    overridden.push(format!(
+                                        "{} ({} there, {} here)",
+                                        controller.outputs.get(j).map_or("?", String::as_str),
+                                        Num(own),
+                                        Num(given)
+                                    ));
+                                }
+                                given
+                            }
+                            (given, own) => given.or(own).unwrap_or(f64::INFINITY),
+                        }
+                    })
+                    .collect();
+                if !overridden.is_empty() {
+                    notes.push(format!(
+                        "controller.saturation overrides the saturation of {}: {}",
+                        Echo(file),
+                        overridden.join(", ")
+                    ));
+                }
+                let delay = match (delay, read.computation_delay) {
+                    (Some(given), Some(own)) => {
+                        if given != own {
+                            notes.push(format!(
+                                "controller.computation_delay = {given} overrides the {own} \
+                                 samples of {}",
+                                Echo(file)
+                            ));
+                        }
+                        given
+                    }
+                    (given, own) => given.or(own).unwrap_or(0),
+                };
+                Ok((
+                    ControllerSource::File {
+                        path,
+                        controller: Box::new(controller),
+                        limits,
+                    },
+                    delay,
+                ))
             }
         }
     }
@@ -349,13 +407,15 @@ impl ControllerSpec {
 
 impl LoopSpec {
     /// Checks `[controller]`, `[[sensor]]` and `[design]` against each other
-    /// and the truth's parameters.
+    /// and the truth's parameters; what is given but not used goes to
+    /// `notes`.
     pub fn build(
         controller: &ControllerSpec,
         sensors: &[SensorSpec],
         design: Option<&DesignSpec>,
         truth: &Params<f64>,
         folder: &Path,
+        notes: &mut Vec<String>,
     ) -> Result<Self, FieldError> {
         if sensors.len() > MAX_SENSORS {
             return Err((
@@ -366,12 +426,11 @@ impl LoopSpec {
                 ),
             ));
         }
-        let source = controller.source(folder)?;
+        let (source, computation_delay) = controller.source(folder, notes)?;
         let period = match &source {
             ControllerSource::Lqg(spec) => spec.sample_period,
             ControllerSource::File { controller, .. } => controller.ts,
         };
-        let computation_delay = controller.computation_delay as usize;
         if computation_delay > MAX_COMPUTATION_DELAY {
             return Err((
                 "controller.computation_delay".to_owned(),

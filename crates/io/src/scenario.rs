@@ -894,8 +894,15 @@ impl Scenario {
                 }
             }
             (None, Some(spec)) => Law::Loop(Box::new(
-                LoopSpec::build(spec, &self.sensors, self.design.as_ref(), &params, folder)
-                    .map_err(|(f, m)| bad(&f, m))?,
+                LoopSpec::build(
+                    spec,
+                    &self.sensors,
+                    self.design.as_ref(),
+                    &params,
+                    folder,
+                    &mut notes,
+                )
+                .map_err(|(f, m)| bad(&f, m))?,
             )),
             (None, None) => Law::None,
         };

@@ -4,16 +4,26 @@
 //! little-endian as `mat5` writes its header, to append after its output:
 //! MATLAB, Octave and scipy read a file that mixes both.
 
-/// `miINT8`, `miUINT16`, `miINT32`, `miUINT32`, `miMATRIX` (the MAT-file
-/// format, "Data Types").
-const MI_INT8: u32 = 1;
-const MI_UINT16: u32 = 4;
-const MI_INT32: u32 = 5;
-const MI_UINT32: u32 = 6;
-const MI_MATRIX: u32 = 14;
-/// `mxCELL_CLASS`, `mxCHAR_CLASS`.
-const MX_CELL: u32 = 1;
-const MX_CHAR: u32 = 4;
+/// The data types of the MAT-file format ("Data Types"), shared with the
+/// reader of controller files.
+pub(crate) const MI_INT8: u32 = 1;
+pub(crate) const MI_UINT8: u32 = 2;
+pub(crate) const MI_INT16: u32 = 3;
+pub(crate) const MI_UINT16: u32 = 4;
+pub(crate) const MI_INT32: u32 = 5;
+pub(crate) const MI_UINT32: u32 = 6;
+pub(crate) const MI_SINGLE: u32 = 7;
+pub(crate) const MI_DOUBLE: u32 = 9;
+pub(crate) const MI_INT64: u32 = 12;
+pub(crate) const MI_UINT64: u32 = 13;
+pub(crate) const MI_MATRIX: u32 = 14;
+pub(crate) const MI_COMPRESSED: u32 = 15;
+pub(crate) const MI_UTF8: u32 = 16;
+pub(crate) const MI_UTF16: u32 = 17;
+pub(crate) const MI_UTF32: u32 = 18;
+/// `mxCELL_CLASS`, `mxCHAR_CLASS` (the array classes, "Array Flags").
+pub(crate) const MX_CELL: u32 = 1;
+pub(crate) const MX_CHAR: u32 = 4;
 
 /// A data element: tag (type, bytes) and data padded to 8 bytes.
 fn element(out: &mut Vec<u8>, kind: u32, data: &[u8]) {
