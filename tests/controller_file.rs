@@ -4,7 +4,8 @@
 //! and GNU Octave (`save -v6` and `-v7` of a cellstr) reads the same in every
 //! form, saturation and computation delay included; a scenario flies the
 //! file's own unless it gives its own; every refusal names the variable and
-//! what is wrong with it; and no byte string makes the reader panic.
+//! what is wrong with it; no byte string makes the reader panic; and the
+//! names of our own `linear.mat` read as scipy reads them.
 
 mod common;
 
@@ -362,4 +363,52 @@ fn no_byte_string_makes_the_mat_reader_panic() {
             "{file} itself reads"
         );
     }
+}
+
+/// Appends a controller's matrices (written by scipy) to the `linear.mat`
+/// in the folder on stdin, as `controller.mat`, and prints the names scipy
+/// reads in `linear.mat`.
+const APPEND_MATRICES: &str = r#"
+import io, json, sys
+import numpy as np, scipy.io as sio
+
+d = sys.stdin.read().strip()
+lin = sio.loadmat(d + "/linear.mat")
+names = {k: [str(s[0]) for s in lin[k].ravel()] for k in ["input_names", "output_names"]}
+m, p = len(names["input_names"]), len(names["output_names"])
+buf = io.BytesIO()
+sio.savemat(buf, dict(Ac=np.zeros((1, 1)), Bc=np.zeros((1, m)), Cc=np.zeros((p, 1)),
+                      Dc=np.zeros((p, m))), do_compression=False)
+with open(d + "/linear.mat", "rb") as f:
+    own = f.read()
+with open(d + "/controller.mat", "wb") as f:
+    f.write(own + buf.getvalue()[128:])
+print(json.dumps(names))
+"#;
+
+#[test]
+fn the_names_of_our_own_linear_mat_read() {
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let out = common::dfacs(&["linearize", "-q", "-o", common::path(dir.path())]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let printed = python(APPEND_MATRICES, common::path(dir.path()));
+    let scipy: serde_json::Value = serde_json::from_slice(&printed).expect("JSON");
+    // linear.mat's cells (crates/io/src/output/mat_text.rs), structs and
+    // text rows beside the matrices are walked; its names are scipy's.
+    let file = read(&dir.path().join("controller.mat"));
+    let names = |key: &str| -> Vec<String> {
+        serde_json::from_value(scipy[key].clone()).expect("a list of names")
+    };
+    assert!(file.has_names);
+    assert_eq!(file.controller.inputs, names("input_names"));
+    assert_eq!(file.controller.outputs, names("output_names"));
+    assert_eq!(
+        file.controller.inputs.first().map(String::as_str),
+        Some("F_T_1")
+    );
+    assert_eq!(file.computation_delay, Some(0), "linear.mat's own, 0");
 }
