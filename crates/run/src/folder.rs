@@ -222,6 +222,8 @@ impl Flown {
         controller_file::write_npz(
             &dir.join("controller.npz"),
             &flown.controller,
+            &flown.limits,
+            flown.spec.computation_delay,
             &record.provenance(),
         )?;
         write_log(&dir.join("residual.npz"), &self.residual)?;
