@@ -19,8 +19,11 @@ takes python-control's frequency_response of
 
 checks S_j + T_j = 1, compares all three with RUN/loops.npz, and reads each
 L_j's margins with python-control's stability_margins on that frequency
-data, against RUN/controller.json ("flown" margins). Exits 1 on a
-difference beyond the stated tolerances.
+data, against RUN/controller.json ("flown" margins): it is given the
+dense frequency data, not the state-space loop, on which python-control
+0.10 picks its own grid and, on a loop this large, can fall back to a
+coarse one and report wrong margins. Exits 1 on a difference beyond the
+stated tolerances.
 """
 
 import json
@@ -71,14 +74,14 @@ def response(system, omega):
 
 def return_ratios(g):
     """L_j of each loop j, the others closed, from G (m, m, F)."""
-    m, _, f = g.shape
-    out = np.empty((m, f), dtype=complex)
+    m = g.shape[0]
+    by_frequency = np.moveaxis(g, 2, 0)          # (F, m, m)
+    out = np.empty((m, by_frequency.shape[0]), dtype=complex)
     for j in range(m):
         rest = [i for i in range(m) if i != j]
-        for k in range(f):
-            gk = g[:, :, k]
-            closed = np.linalg.solve(np.eye(m - 1) - gk[np.ix_(rest, rest)], gk[rest, j])
-            out[j, k] = -(gk[j, j] + gk[j, rest] @ closed)
+        g_rr = by_frequency[:, rest][:, :, rest]
+        closed = np.linalg.solve(np.eye(m - 1) - g_rr, by_frequency[:, rest, j][..., None])[..., 0]
+        out[j] = -(by_frequency[:, j, j] + np.sum(by_frequency[:, j, rest] * closed, axis=1))
     return out
 
 
