@@ -1,15 +1,20 @@
 //! A controller designed in python-control (`docs/python_control_lqg.py`,
-//! from `dfacs linearize`'s model with the scenario's sensors and delays)
-//! is flown by `dfacs simulate` as `type = "state-space"`, and the
-//! closed-loop poles of the run's linearisation (`controller.json`,
-//! `flown`) are python-control's own, as are its loop shapes and margins
-//! (`loops.npz`, `docs/python_control_loops.py`).
+//! from `dfacs linearize`'s model with the scenario's sensors and delays,
+//! weighed as the built-in LQG from the scenario's bandwidths) flies the
+//! shipped day through `dfacs simulate` as `type = "state-space"`, with the
+//! `[controller]` table the script writes (its computation delay and the
+//! scenario's limits as saturation), and meets the requirement
+//! (`compliance.json`). The closed-loop poles of the run's linearisation
+//! (`controller.json`, `flown`) are python-control's own and the built-in
+//! LQG's, and its loop shapes and margins (`loops.npz`, `controller.json`)
+//! are python-control's frequency responses of the same loop
+//! (`docs/python_control_loops.py`).
 //!
-//! Compared to 1e-8 of the largest modulus: every simple pole, and the mean
-//! of each near-multiple pole (see the test).
+//! Poles are compared to 1e-8 of the largest modulus: every simple pole,
+//! and the mean of each near-multiple pole (see [`assert_same_poles`]).
 
 use std::path::Path;
-use std::process::Command;
+use std::process::{Child, Command, Stdio};
 
 mod common;
 
@@ -29,8 +34,24 @@ fn poles(value: &serde_json::Value) -> Vec<(f64, f64)> {
         .collect()
 }
 
+/// A flight beside the test, stopped if the test fails before waiting for it.
+struct Flying(Option<Child>);
+
+impl Drop for Flying {
+    fn drop(&mut self) {
+        if let Some(child) = &mut self.0 {
+            let _ = child.kill();
+            let _ = child.wait();
+        }
+    }
+}
+
+fn json(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).expect("reads")).expect("JSON")
+}
+
 #[test]
-fn a_python_control_design_flies_with_its_own_poles() {
+fn a_python_control_design_flies_the_day_with_its_own_poles() {
     if Command::new("python3")
         .args(["-c", "import control"])
         .status()
@@ -57,6 +78,7 @@ fn a_python_control_design_flies_with_its_own_poles() {
     let design = Command::new("python3")
         .arg(root.join("docs/python_control_lqg.py"))
         .arg(out)
+        .arg(&scenario)
         .output()
         .expect("runs");
     assert!(
@@ -64,34 +86,74 @@ fn a_python_control_design_flies_with_its_own_poles() {
         "{}",
         String::from_utf8_lossy(&design.stderr)
     );
-    // The shipped scenario with the file's controller, for 20 s.
-    let flown = closed_loop_with(
-        "[controller]\ntype = \"state-space\"\nfile = \"controller.npz\"\ncomputation_delay = 1",
-        20.0,
-    );
-    std::fs::write(out.join("fly.toml"), flown).expect("writes");
-    simulate_into(&out.join("fly.toml"), &out.join("run"));
-    fly_the_same_from_a_mat_file(out);
-    the_loop_shapes_are_python_controls(root, out);
-    let record: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(out.join("run/controller.json")).expect("controller.json"),
+    // The shipped day with the script's [controller] table.
+    let table = std::fs::read_to_string(out.join("controller.toml")).expect("controller.toml");
+    std::fs::write(out.join("fly.toml"), closed_loop_with(&table, 86400.0)).expect("writes");
+    // The day flies (about 15 s) while the short checks run beside it.
+    let mut day = Flying(Some(
+        Command::new(DFACS)
+            .args(["simulate", "-q", "-o"])
+            .arg(out.join("run"))
+            .arg(out.join("fly.toml"))
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("dfacs runs"),
+    ));
+    let theirs = poles(&json(&out.join("python_poles.json")));
+    // The built-in LQG of the same scenario, designed by dfacs (20 s flown
+    // for its controller.json).
+    std::fs::write(
+        out.join("lqg.toml"),
+        std::fs::read_to_string(&scenario)
+            .expect("reads")
+            .replace("span = 86400.0", "span = 20.0"),
     )
-    .expect("JSON");
-    let ours = poles(&record["flown"]["closed_loop_poles"]);
-    let theirs = poles(
-        &serde_json::from_str(
-            &std::fs::read_to_string(out.join("python_poles.json")).expect("the poles"),
-        )
-        .expect("JSON"),
+    .expect("writes");
+    simulate_into(&out.join("lqg.toml"), &out.join("lqg"));
+    let built_in = poles(&json(&out.join("lqg/controller.json"))["flown"]["closed_loop_poles"]);
+    assert_same_poles(&built_in, &theirs, "the built-in LQG's");
+    fly_the_same_from_a_mat_file(out, &table);
+    let flight = day
+        .0
+        .take()
+        .expect("still flying")
+        .wait_with_output()
+        .expect("dfacs runs");
+    assert!(
+        flight.status.success(),
+        "{}",
+        String::from_utf8_lossy(&flight.stderr)
     );
-    assert_eq!(ours.len(), theirs.len(), "pole count");
+    let compliance = json(&out.join("run/compliance.json"));
+    let figure = |v: &serde_json::Value| v.as_f64().expect("a number");
+    let axis = &compliance["axes"][0];
+    println!(
+        "the day: pass {}, worst {:.3} times the requirement at {:.3e} Hz, pass probability {:.3}",
+        compliance["pass"],
+        figure(&axis["worst_ratio"]),
+        figure(&axis["worst_at_hz"]),
+        figure(&compliance["pass_probability"])
+    );
+    assert_eq!(
+        compliance["pass"],
+        serde_json::Value::Bool(true),
+        "the python-control controller meets the shipped requirement over the day"
+    );
+    the_loop_shapes_are_python_controls(root, out);
+    let flown = poles(&json(&out.join("run/controller.json"))["flown"]["closed_loop_poles"]);
+    assert_same_poles(&flown, &theirs, "the run's (its linearisation)");
+}
+
+/// `ours` against python-control's `theirs`, to 1e-8 of the largest
+/// modulus. Poles closer than 1e-6 of the largest are one near-multiple
+/// pole: its members split by the square root of any rounding (a real pair
+/// at z = 0.9998 comes out 4e-9 or 2e-8 apart in imaginary part), while
+/// their mean is as well conditioned as a simple pole. Each cluster's
+/// mean, against the mean of as many of `ours` nearest it.
+fn assert_same_poles(ours: &[(f64, f64)], theirs: &[(f64, f64)], whose: &str) {
+    assert_eq!(ours.len(), theirs.len(), "{whose} pole count");
     let largest = theirs.iter().map(|z| z.0.hypot(z.1)).fold(0.0, f64::max);
-    // Poles closer than 1e-6 of the largest are one near-multiple pole:
-    // its members split by the square root of any rounding (a real pair
-    // at z = 0.9998 comes out 4e-9 or 2e-8 apart in imaginary part), while
-    // their mean is as well conditioned as a simple pole. Each cluster's
-    // mean, against the mean of as many of the run's poles nearest it.
-    let groups = clusters(&theirs, 1e-6 * largest);
+    let groups = clusters(theirs, 1e-6 * largest);
     let mut taken = vec![false; ours.len()];
     let mut worst = 0.0f64;
     for g in &groups {
@@ -110,14 +172,14 @@ fn a_python_control_design_flies_with_its_own_poles() {
         worst = worst.max((o.0 - m.0).hypot(o.1 - m.1));
     }
     println!(
-        "{} poles in {} clusters; largest difference {:.2e} of the largest modulus",
+        "{whose} poles: {} in {} clusters; largest difference from python-control's {:.2e} of the largest modulus",
         theirs.len(),
         groups.len(),
         worst / largest
     );
     assert!(
         worst <= 1e-8 * largest,
-        "the run's closed-loop poles differ from python-control's by {:.2e} of the largest",
+        "{whose} closed-loop poles differ from python-control's by {:.2e} of the largest",
         worst / largest
     );
     assert!(largest < 1.0, "python-control's loop is stable");
@@ -164,11 +226,12 @@ fn mean(g: &[(f64, f64)]) -> (f64, f64) {
 }
 
 /// The same controller saved by scipy.io.savemat (numbers only; the names
-/// given in the scenario) flies the same history, bit for bit.
-fn fly_the_same_from_a_mat_file(out: &Path) {
+/// given in the scenario) flies the same history as the `.npz`, bit for
+/// bit (20 s of each).
+fn fly_the_same_from_a_mat_file(out: &Path, table: &str) {
     let script = "import sys, json, numpy as np, scipy.io\n\
                   d = np.load(sys.argv[1] + '/controller.npz')\n\
-                  scipy.io.savemat(sys.argv[1] + '/controller.mat', {k: d[k] for k in ['Ac', 'Bc', 'Cc', 'Dc', 'Ts']})\n\
+                  scipy.io.savemat(sys.argv[1] + '/controller.mat', {k: d[k] for k in ['Ac', 'Bc', 'Cc', 'Dc', 'cc', 'Ts']})\n\
                   print(json.dumps([list(map(str, d['input_names'])), list(map(str, d['output_names']))]))";
     let saved = Command::new("python3")
         .args(["-c", script])
@@ -182,20 +245,20 @@ fn fly_the_same_from_a_mat_file(out: &Path) {
     );
     let names: (Vec<String>, Vec<String>) =
         serde_json::from_slice(&saved.stdout).expect("the names");
-    let scenario = closed_loop_with(
-        &format!(
-            "[controller]\ntype = \"state-space\"\nfile = \"controller.mat\"\n\
-             computation_delay = 1\ninput_names = {}\noutput_names = {}",
-            serde_json::to_string(&names.0).expect("JSON"),
-            serde_json::to_string(&names.1).expect("JSON")
-        ),
-        20.0,
+    let mat = format!(
+        "{}input_names = {}\noutput_names = {}\n",
+        table.replace("controller.npz", "controller.mat"),
+        serde_json::to_string(&names.0).expect("JSON"),
+        serde_json::to_string(&names.1).expect("JSON")
     );
-    std::fs::write(out.join("fly-mat.toml"), scenario).expect("writes");
-    simulate_into(&out.join("fly-mat.toml"), &out.join("run-mat"));
+    for (name, table) in [("short-npz", table), ("short-mat", mat.as_str())] {
+        let toml = out.join(format!("{name}.toml"));
+        std::fs::write(&toml, closed_loop_with(table, 20.0)).expect("writes");
+        simulate_into(&toml, &out.join(name));
+    }
     let history = |run: &str| std::fs::read(out.join(run).join("history.csv")).expect("history");
     assert!(
-        history("run") == history("run-mat"),
+        history("short-npz") == history("short-mat"),
         "the .mat controller flies alike"
     );
 }
