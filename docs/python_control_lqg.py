@@ -137,7 +137,11 @@ def delayed(plant, model):
 
 
 def main(folder, scenario):
-    settings = tomllib.loads(Path(scenario).read_text())["controller"]
+    settings = tomllib.loads(Path(scenario).read_text()).get("controller", {})
+    missing = [key for key in ("bandwidth", "estimator_ratio", "limits") if key not in settings]
+    if missing:
+        raise SystemExit(f"{scenario}: [controller] needs {', '.join(missing)}, "
+                         "as for type = \"lqg\" (scenarios/taiji-closed-loop.toml)")
     params = json.loads((Path(folder) / "linear.json").read_text())["params"]
     model = read_linear(folder)
     lin, ts, keep = model.lin, model.ts, model.keep
