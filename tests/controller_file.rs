@@ -14,7 +14,8 @@ use std::process::Command;
 
 use dfacs_io::controller_file::{self, ControllerFile, FileError};
 use dfacs_io::loop_spec::ControllerSource;
-use dfacs_io::scenario::{Law, Scenario};
+use dfacs_io::scenario::Law;
+use dfacs_run::{Format, Resolution, Source};
 
 use common::{closed_loop_with, python};
 
@@ -262,12 +263,15 @@ fn a_refused_file_names_its_variable_and_why() {
         "[controller]\ntype = \"state-space\"\nfile = \"struct_in_cell.mat\"",
         60.0,
     );
-    let e = Scenario::parse(&text, "s.toml")
-        .expect("parses")
-        .resolve("s.toml", d)
-        .err()
-        .expect("refused")
-        .to_string();
+    let e = Resolution::of(&Source::Text {
+        text: &text,
+        format: Format::Toml,
+        origin: "s.toml",
+        folder: d,
+    })
+    .err()
+    .expect("refused")
+    .to_string();
     for w in [
         "controller.file: input_names",
         "struct (class 2)",
@@ -284,10 +288,15 @@ fn flight(folder: &Path, table: &str) -> (Vec<f64>, usize, Vec<String>) {
         &format!("[controller]\ntype = \"state-space\"\n{table}"),
         60.0,
     );
-    let (resolved, inputs) = Scenario::parse(&text, "s.toml")
-        .expect("parses")
-        .resolve("s.toml", folder)
-        .unwrap_or_else(|e| panic!("{table}: {e}"));
+    let Resolution {
+        resolved, inputs, ..
+    } = Resolution::of(&Source::Text {
+        text: &text,
+        format: Format::Toml,
+        origin: "s.toml",
+        folder,
+    })
+    .unwrap_or_else(|e| panic!("{table}: {e}"));
     let Law::Loop(spec) = inputs.law else {
         panic!("{table}: a loop")
     };

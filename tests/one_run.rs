@@ -103,3 +103,80 @@ fn a_failed_riccati_design_exits_1_with_its_message() {
     let (code, _, check) = outcome(dfacs(&["scenario", "--check", common::path(&file)]));
     assert_eq!((code, check.as_str()), (1, stderr.as_str()));
 }
+
+/// A controller that makes the truth loop unstable (the LQG's own, its
+/// output matrices negated: positive feedback) is loud: the summary says
+/// so first, stderr warns, `run.json` records it, and
+/// `--fail-on-violation` exits 3 naming it.
+#[test]
+fn an_unstable_loop_is_loud() {
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let d = dir.path();
+    let lqg = common::closed_loop_with(
+        &include_str!("../scenarios/taiji-closed-loop.toml")
+            .split("[controller]")
+            .nth(1)
+            .and_then(|rest| rest.split("# What the controller measures").next())
+            .map(|table| format!("[controller]{table}"))
+            .expect("the shipped [controller] table"),
+        20.0,
+    );
+    std::fs::write(d.join("lqg.toml"), lqg).expect("writes");
+    common::simulate_into(&d.join("lqg.toml"), &d.join("lqg"));
+    let script = "import sys, numpy as np\n\
+                  d = dict(np.load(sys.stdin.readline().strip()))\n\
+                  d['Cc'] = -d['Cc']; d['Dc'] = -d['Dc']\n\
+                  np.savez(sys.stdin.readline().strip(), **d)\n";
+    let input = format!(
+        "{}\n{}\n",
+        d.join("lqg/controller.npz").display(),
+        d.join("flipped.npz").display()
+    );
+    common::python(script, &input);
+    let flipped = common::closed_loop_with(
+        "[controller]\ntype = \"state-space\"\nfile = \"flipped.npz\"\n",
+        30.0,
+    );
+    std::fs::write(d.join("flipped.toml"), flipped).expect("writes");
+    let run = d.join("run");
+    let (code, stdout, stderr) = outcome(dfacs(&[
+        "simulate",
+        "--fail-on-violation",
+        "-o",
+        common::path(&run),
+        common::path(&d.join("flipped.toml")),
+    ]));
+    assert_eq!(code, 3, "{stderr}");
+    let second = stdout.lines().nth(1).unwrap_or_default();
+    assert!(
+        second.contains("the flown loop is UNSTABLE on the truth model"),
+        "{stdout}"
+    );
+    assert!(
+        stderr.contains("dfacs: warning: the flown loop is UNSTABLE")
+            && stderr.contains("dfacs: error: the flown loop is unstable: see "),
+        "{stderr}"
+    );
+    let record: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(run.join("run.json")).expect("run.json"))
+            .expect("JSON");
+    assert_eq!(record["loop"]["verdict"], "unstable", "{}", record["loop"]);
+    let modulus = record["loop"]["largest_modulus"].as_f64().expect("a modulus");
+    assert!(modulus > 1.0, "{modulus}");
+    // The modulus is the largest of controller.json's poles on the truth.
+    let loops: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(run.join("controller.json")).expect("written"))
+            .expect("JSON");
+    let largest = loops["flown"]["closed_loop_poles"]
+        .as_array()
+        .expect("poles")
+        .iter()
+        .filter_map(|p| p["modulus"].as_f64())
+        .fold(0.0, f64::max);
+    assert_eq!(largest, modulus);
+    // The LQG itself is stable, and says nothing of it.
+    let record: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(d.join("lqg/run.json")).expect("run.json"))
+            .expect("JSON");
+    assert_eq!(record["loop"]["verdict"], "stable", "{}", record["loop"]);
+}
