@@ -217,7 +217,11 @@ fn unphysical_parameters_are_refused() {
 fn zero_quaternions_and_non_finite_results_are_refused() {
     let mut x = nominal_x();
     x[at::Q_M1..at::Q_M1 + 4].fill(0.0);
-    assert_refused(&json!({"t": 0, "x": x}).to_string(), "x.q_M1");
+    // |q| = 0, not the NaN of 0/0.
+    assert_refused(
+        &json!({"t": 0, "x": x}).to_string(),
+        "x.q_M1: |q| = 0 is outside [1e-100, 1e100]",
+    );
     // A spacecraft 1e300 m from the centre overflows the gravity terms.
     let mut x = nominal_x();
     x[at::R_S_1] = 1e300;

@@ -7,7 +7,9 @@ Jacobians and simulations of scenarios, over numpy arrays.
     xdot = dfacs.rhs(0.0, x, params=p)             # (43,)
     xdots = dfacs.rhs(0.0, np.tile(x, (1000, 1)))  # (1000, 43): a batch
 
-Errors are ValueError with the messages of the `dfacs` command line.
+Errors are ValueError with the messages of the `dfacs` command line, and
+its warnings Python warnings (QuaternionWarning). Wherever `params` is
+taken, a Params or a dict of overrides by name (the Taiji default's) will do.
 """
 
 from __future__ import annotations
@@ -30,6 +32,9 @@ W_NAMES = _dfacs.element_names("w")
 P_NAMES = _dfacs.element_names("p")
 
 Array = npt.NDArray[np.float64]
+
+QuaternionWarning = _dfacs.QuaternionWarning
+QuaternionWarning.__module__ = __name__
 
 
 def signal_name(name: str) -> str:
@@ -84,8 +89,15 @@ _ZERO_U = np.zeros(NU)
 _ZERO_W = np.zeros(NW)
 
 
-def _params(params: Optional[Params]) -> Array:
+ParamsLike = Union[Params, Mapping[str, Any], None]
+"""A Params, a dict of overrides of the Taiji default by name, or None (the
+Taiji default)."""
+
+
+def _params(params: ParamsLike) -> Array:
     global _TAIJI
+    if isinstance(params, Mapping):
+        return Params.taiji(params).flat
     if params is not None:
         return params.flat
     if _TAIJI is None:
@@ -106,7 +118,7 @@ def _batch(x: npt.ArrayLike, u: Optional[npt.ArrayLike], w: Optional[npt.ArrayLi
     return single, np.ascontiguousarray(np.atleast_2d(xs)), rows(u, _ZERO_U), rows(w, _ZERO_W)
 
 
-def nominal_state(params: Optional[Params] = None) -> Array:
+def nominal_state(params: ParamsLike = None) -> Array:
     """The nominal operating point (docs/model.md section 8), (NX,)."""
     return _dfacs.nominal_state(_params(params))
 
@@ -116,7 +128,7 @@ def rhs(
     x: npt.ArrayLike,
     u: Optional[npt.ArrayLike] = None,
     w: Optional[npt.ArrayLike] = None,
-    params: Optional[Params] = None,
+    params: ParamsLike = None,
 ) -> Array:
     """f(t, x, u, w, p): (NX,) for one state, (N, NX) for a batch of N rows
     (u and w one row for all, or one per state; zeros by default)."""
@@ -138,7 +150,7 @@ def jacobians(
     x: npt.ArrayLike,
     u: Optional[npt.ArrayLike] = None,
     w: Optional[npt.ArrayLike] = None,
-    params: Optional[Params] = None,
+    params: ParamsLike = None,
 ) -> Tuple[Array, Array, Array]:
     """The exact df/dx, df/du, df/dw, dense: (NX, NX), (NX, NU), (NX, NW),
     or with a leading batch axis for a batch of states."""
@@ -181,7 +193,7 @@ def jacobian_values(
     x: npt.ArrayLike,
     u: Optional[npt.ArrayLike] = None,
     w: Optional[npt.ArrayLike] = None,
-    params: Optional[Params] = None,
+    params: ParamsLike = None,
 ) -> Tuple[Array, Array, Array]:
     """The structural nonzeros of df/dx, df/du, df/dw in the order of
     JACOBIAN_PATTERNS (one pass of the fused generated function): (nnz,)
@@ -300,7 +312,7 @@ class LinearModel:
                           outputs=list(self.state_names))
 
 
-def linearize(params: Optional[Params] = None, t0: float = 0.0, ts: float = 0.1) -> LinearModel:
+def linearize(params: ParamsLike = None, t0: float = 0.0, ts: float = 0.1) -> LinearModel:
     """The linear model at the nominal operating point at time t0, with its
     zero-order-hold form at sample time ts."""
     return LinearModel(_dfacs.linearize(_params(params), float(t0), float(ts)))
@@ -361,7 +373,7 @@ def campaign(
 
 __all__ = [
     "NX", "NU", "NW", "NP", "X_NAMES", "U_NAMES", "W_NAMES", "P_NAMES",
-    "Params", "LinearModel", "Run", "Pattern", "JACOBIAN_PATTERNS", "signal_name",
+    "Params", "ParamsLike", "QuaternionWarning", "LinearModel", "Run", "Pattern", "JACOBIAN_PATTERNS", "signal_name",
     "nominal_state", "rhs", "jacobians", "jacobian_values",
     "linearize", "simulate", "campaign", "campaign_run",
 ]

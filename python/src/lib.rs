@@ -15,13 +15,14 @@ use dfacs_core::{Classified, Kind};
 use dfacs_generated::{NP, rhs_and_jacobians as fused};
 use dfacs_io::output::{RunRecord, Status, Table, Work, run_warnings};
 use dfacs_io::params::{ParamsJson, ParamsOverride};
-use dfacs_io::rhs_json::RequestError;
+use dfacs_io::rhs_json::{self, RequestError};
 use dfacs_io::scenario::{MAX_SCENARIO_BYTES, Scenario};
 use dfacs_io::scenario_run::{FlownRun, ScenarioRun};
 use numpy::{
     IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2,
 };
-use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError, PyValueError};
+use pyo3::create_exception;
+use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError, PyUserWarning, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -33,21 +34,55 @@ fn value_error(e: impl std::fmt::Display) -> PyErr {
     PyValueError::new_err(e.to_string())
 }
 
-/// A fixed-size row of `values`, named `field` in the error.
+/// A fixed-size row of `values`, named `field` in the error: the command
+/// line's check.
 fn row<const N: usize>(field: &'static str, values: &[f64]) -> PyResult<[f64; N]> {
-    let array: [f64; N] = values.try_into().map_err(|_| {
-        value_error(RequestError::Length {
-            field,
-            expected: N,
-            got: values.len(),
-        })
-    })?;
-    match array.iter().position(|v| !v.is_finite()) {
-        Some(k) => Err(value_error(RequestError::NonFinite {
-            field: format!("{field}[{k}]"),
-        })),
-        None => Ok(array),
+    rhs_json::fixed(field, values).map_err(value_error)
+}
+
+create_exception!(
+    _dfacs,
+    QuaternionWarning,
+    PyUserWarning,
+    "A quaternion of x more than 1e-6 from unit length (the warning of `dfacs rhs`): \
+     accepted, the model uses q / |q|. `warnings.filterwarnings(\"error\", \
+     category=dfacs.QuaternionWarning)` refuses such states, \"ignore\" silences it."
+);
+
+/// The command line's checks of the time and each state's quaternions
+/// (`dfacs rhs`): a quaternion the model cannot normalise is a
+/// `ValueError`, one off unit length a `QuaternionWarning` with the
+/// command line's message, raised at the caller of the package's function.
+/// The rows of a batch are `x[k]`, one row alone `x`; a batch warns once
+/// per block, at its first row off unit length, with the count of others.
+fn check_states(py: Python<'_>, t: f64, xs: &[[f64; NX]]) -> PyResult<()> {
+    rhs_json::time(t).map_err(value_error)?;
+    // Per block: its first warning and the rows after it that warn too.
+    let mut warned: Vec<(&str, String, usize)> = Vec::new();
+    for (k, x) in xs.iter().enumerate() {
+        let field = if xs.len() == 1 {
+            "x".to_owned()
+        } else {
+            format!("x[{k}]")
+        };
+        for (block, warning) in rhs_json::quaternions(&field, x).map_err(value_error)? {
+            match warned.iter_mut().find(|(b, ..)| *b == block) {
+                Some((.., more)) => *more += 1,
+                None => warned.push((block, warning, 0)),
+            }
+        }
     }
+    for (_, warning, more) in warned {
+        let message = match more {
+            0 => warning,
+            1 => format!("{warning} (and in 1 more row of the batch)"),
+            n => format!("{warning} (and in {n} more rows of the batch)"),
+        };
+        let message = std::ffi::CString::new(message).map_err(value_error)?;
+        // 2: the frame that called the package's function, not its own.
+        PyErr::warn(py, &py.get_type::<QuaternionWarning>(), &message, 2)?;
+    }
+    Ok(())
 }
 
 /// The rows of a C-contiguous (N, M) array, borrowed, each checked as
@@ -169,6 +204,8 @@ impl Batch<'_> {
 }
 
 fn batch<'a>(
+    py: Python<'_>,
+    t: f64,
     x: &'a PyReadonlyArray2<'_, f64>,
     u: &'a PyReadonlyArray2<'_, f64>,
     w: &'a PyReadonlyArray2<'_, f64>,
@@ -180,6 +217,7 @@ fn batch<'a>(
         rows::<NW>("w", w)?,
     );
     let p = row::<NP>("params", p.as_slice()?)?;
+    check_states(py, t, xs)?;
     for (field, n) in [("u", us.len()), ("w", ws.len())] {
         if n != 1 && n != xs.len() {
             return Err(value_error(format!(
@@ -244,7 +282,7 @@ fn rhs<'py>(
     w: PyReadonlyArray2<'_, f64>,
     p: PyReadonlyArray1<'_, f64>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let b = batch(&x, &u, &w, &p)?;
+    let b = batch(py, t, &x, &u, &w, &p)?;
     let out = output::<NX>(py, b.xs.len());
     fill(py, &out, |k, xdot: &mut [f64; NX]| {
         dfacs_generated::rhs(t, &b.xs[k], b.u(k), b.w(k), &b.p, xdot);
@@ -268,7 +306,7 @@ fn jacobians<'py>(
     w: PyReadonlyArray2<'_, f64>,
     p: PyReadonlyArray1<'_, f64>,
 ) -> PyResult<Jacobians<'py>> {
-    let b = batch(&x, &u, &w, &p)?;
+    let b = batch(py, t, &x, &u, &w, &p)?;
     let n = b.xs.len();
     let params = Params::from_flat(&b.p);
     let [jx, ju, jw] = fill3(
@@ -310,7 +348,7 @@ fn jacobian_values<'py>(
     w: PyReadonlyArray2<'_, f64>,
     p: PyReadonlyArray1<'_, f64>,
 ) -> PyResult<[Bound<'py, PyArray2<f64>>; 3]> {
-    let b = batch(&x, &u, &w, &p)?;
+    let b = batch(py, t, &x, &u, &w, &p)?;
     let n = b.xs.len();
     fill3(py, n, |k, jx, ju, jw| {
         let mut xdot = [0.0; NX];
@@ -600,6 +638,7 @@ fn rhs1<'py>(
     let u = row::<NU>("u", u.as_slice()?)?;
     let w = row::<NW>("w", w.as_slice()?)?;
     let p = row::<NP>("params", p.as_slice()?)?;
+    check_states(py, t, std::slice::from_ref(&x))?;
     let mut xdot = [0.0; NX];
     dfacs_generated::rhs(t, &x, &u, &w, &p, &mut xdot);
     Ok(PyArray1::from_slice(py, &xdot))
@@ -662,6 +701,7 @@ fn campaign_summarise(output: &str) -> PyResult<String> {
 
 #[pymodule]
 fn _dfacs(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("QuaternionWarning", m.py().get_type::<QuaternionWarning>())?;
     m.add_function(wrap_pyfunction!(sizes, m)?)?;
     m.add_function(wrap_pyfunction!(element_names, m)?)?;
     m.add_function(wrap_pyfunction!(signal_name, m)?)?;

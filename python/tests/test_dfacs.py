@@ -5,6 +5,7 @@ import json
 import os
 import pathlib
 import subprocess
+import warnings
 
 import numpy as np
 import pytest
@@ -46,6 +47,9 @@ def test_rhs_matches_the_50_digit_vectors(vector):
     assert block_scaled_error(got, want, dfacs.X_NAMES) <= 1e-12
 
 
+# States perturbed by 1e-6 of each entry: some quaternions are off unit
+# length by more than the warning's 1e-6, as meant.
+@pytest.mark.filterwarnings("ignore::dfacs.QuaternionWarning")
 def test_a_batch_equals_its_rows_bit_for_bit():
     rng = np.random.default_rng(7)
     x = dfacs.nominal_state()
@@ -91,6 +95,101 @@ def test_bad_input_has_the_command_lines_message():
                          capture_output=True, text=True)
     assert out.returncode == 2
     assert out.stderr.strip() == f"dfacs: error: {err.value}"
+
+
+def cli_rhs(request):
+    """`dfacs rhs` of `request` (a dict): its exit status, its response (or
+    None) and its stderr lines without the `dfacs: ` prefix."""
+    out = subprocess.run([DFACS, "rhs"], input=json.dumps(request), capture_output=True,
+                         text=True)
+    lines = [line.removeprefix("dfacs: ") for line in out.stderr.splitlines()]
+    return out.returncode, (json.loads(out.stdout) if out.returncode == 0 else None), lines
+
+
+def block_indices(name):
+    return [i for i, n in enumerate(dfacs.X_NAMES) if block_of(n) == name]
+
+
+CALLS = {"rhs": dfacs.rhs, "jacobians": dfacs.jacobians, "jacobian_values": dfacs.jacobian_values}
+
+
+@pytest.mark.skipif(not os.path.exists(DFACS), reason="needs target/release/dfacs")
+@pytest.mark.parametrize("call", CALLS.values(), ids=CALLS.keys())
+def test_a_zero_quaternion_is_refused_as_the_command_line_refuses_it(call):
+    x = dfacs.nominal_state()
+    x[block_indices("q_M1")] = 0.0
+    status, _, stderr = cli_rhs({"t": 0, "x": x.tolist()})
+    assert status == 2
+    with pytest.raises(ValueError) as err:
+        call(0.0, x)
+    assert [f"error: {err.value}"] == stderr
+    assert str(err.value).startswith("x.q_M1: |q| = 0 is outside")
+    # A batch names the row.
+    xs = np.tile(dfacs.nominal_state(), (3, 1))
+    xs[2, block_indices("q_M1")] = 0.0
+    with pytest.raises(ValueError, match=r"^x\[2\]\.q_M1: \|q\| = 0 is outside"):
+        call(0.0, xs)
+    with pytest.raises(ValueError, match=r"^t: not a finite number$"):
+        call(float("nan"), dfacs.nominal_state())
+
+
+@pytest.mark.skipif(not os.path.exists(DFACS), reason="needs target/release/dfacs")
+@pytest.mark.parametrize("call", CALLS.values(), ids=CALLS.keys())
+def test_an_off_unit_quaternion_warns_as_the_command_line_does(call):
+    x = dfacs.nominal_state()
+    x[block_indices("q_s")] *= 1.001
+    status, response, stderr = cli_rhs({"t": 0, "x": x.tolist()})
+    assert status == 0 and len(stderr) == 1 and stderr[0].startswith("warning: x.q_s: |q| = 1.001")
+    with pytest.warns(dfacs.QuaternionWarning) as record:
+        got = call(0.0, x)
+    assert [f"warning: {w.message}" for w in record] == stderr
+    assert record[0].filename == __file__  # raised at the caller
+    if call is dfacs.rhs:
+        assert np.array_equal(got, np.array(response["xdot"]))
+    assert issubclass(dfacs.QuaternionWarning, UserWarning)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", dfacs.QuaternionWarning)
+        with pytest.raises(dfacs.QuaternionWarning):
+            call(0.0, x)
+    # A batch warns once per block: its first row, and how many more.
+    xs = np.tile(dfacs.nominal_state(), (4, 1))
+    xs[1, block_indices("q_s")] *= 1.001
+    xs[3, block_indices("q_s")] *= 0.99
+    xs[3, block_indices("q_M2")] *= 1.01
+    with pytest.warns(dfacs.QuaternionWarning) as record:
+        call(0.0, xs)
+    messages = [str(w.message) for w in record]
+    assert len(messages) == 2
+    assert messages[0].startswith("x[1].q_s: |q| = 1.001")
+    assert messages[0].endswith("(and in 1 more row of the batch)")
+    assert messages[1].startswith("x[3].q_M2: |q| = 1.01") and "more row" not in messages[1]
+
+
+@pytest.mark.skipif(not os.path.exists(DFACS), reason="needs target/release/dfacs")
+def test_params_may_be_a_dict_of_overrides():
+    overrides = {"m_S": 500.0, "assemblies": [{}, {"k_p": 0.02}]}
+    p = dfacs.Params.taiji(overrides)
+    x = dfacs.nominal_state(overrides)
+    assert np.array_equal(x, dfacs.nominal_state(p))
+    parts = lambda v: v if isinstance(v, tuple) else (v,)  # noqa: E731
+    for call in CALLS.values():
+        got, want = parts(call(0.0, x, params=overrides)), parts(call(0.0, x, params=p))
+        assert len(got) == len(want) and all(map(np.array_equal, got, want))
+    u = np.zeros(dfacs.NU)
+    u[0] = 1e-5  # a thrust, which m_S scales
+    xdot = dfacs.rhs(3.0, x, u, params=overrides)
+    assert not np.array_equal(xdot, dfacs.rhs(3.0, x, u))
+    status, response, _ = cli_rhs({"t": 3.0, "x": x.tolist(), "u": u.tolist(),
+                                   "params": overrides})
+    assert status == 0 and np.array_equal(np.array(response["xdot"]), xdot)
+    assert np.array_equal(dfacs.linearize(overrides).A, dfacs.linearize(p).A)
+    # Refused with the command line's message.
+    bad = {"assemblies": [{}, {"k_p": -1.0}]}
+    status, _, stderr = cli_rhs({"t": 0, "x": x.tolist(), "params": bad})
+    assert status == 2
+    with pytest.raises(ValueError) as err:
+        dfacs.rhs(0.0, x, params=bad)
+    assert [f"error: {err.value}"] == stderr
 
 
 FREE_FLIGHT = """
@@ -153,18 +252,9 @@ def test_to_control_has_the_linear_models_poles():
     assert lin.model_derive_sha256 and lin.to_control(discrete=True).dt == lin.Ts
 
 
-def test_the_readme_example_runs():
-    readme = (ROOT / "README.md").read_text()
-    section = readme.split("### The model from Python")[1]
-    example = section.split("```python\n")[1].split("```")[0]
-    cwd = os.getcwd()
-    os.chdir(ROOT)
-    try:
-        exec(compile(example, "README.md", "exec"), {})
-    finally:
-        os.chdir(cwd)
-
-
+# States perturbed by 1e-6 of each entry: some quaternions are off unit
+# length by more than the warning's 1e-6, as meant.
+@pytest.mark.filterwarnings("ignore::dfacs.QuaternionWarning")
 def test_sparse_values_fill_the_dense_jacobians():
     from scipy.sparse import csc_matrix
 

@@ -153,32 +153,11 @@ pub fn evaluate(request: &str) -> Result<Evaluation, RequestError> {
         message: e.to_string(),
     })?;
 
-    let t = req.t;
-    if !t.is_finite() {
-        return Err(RequestError::NonFinite { field: "t".into() });
-    }
+    let t = time(req.t)?;
     let x: [f64; NX] = fixed("x", &req.x)?;
     let u: [f64; NU] = input("u", req.u.as_ref())?;
     let w: [f64; NW] = input("w", req.w.as_ref())?;
-    let mut warnings = Vec::new();
-    let quaternions = blocks::X.iter().filter(|b| b.kind == Kind::Quaternion);
-    for block in quaternions {
-        let field = format!("x.{}", block.name);
-        let q = blocks::entries(&x, block);
-        // Scaled, so that the length itself cannot overflow.
-        let scale = q.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-        let norm = scale * q.iter().map(|v| (v / scale).powi(2)).sum::<f64>().sqrt();
-        if !(QUATERNION_NORMS.0..=QUATERNION_NORMS.1).contains(&norm) {
-            return Err(RequestError::QuaternionNorm { field, norm });
-        }
-        if (norm - 1.0).abs() > QUATERNION_WARNING {
-            warnings.push(format!(
-                "{field}: |q| = {} is more than {} from unit length; the model uses q / |q|",
-                Num(norm),
-                Num(QUATERNION_WARNING)
-            ));
-        }
-    }
+    let warnings = quaternions("x", &x)?.into_iter().map(|(_, w)| w).collect();
     let params = req
         .params
         .unwrap_or_default()
@@ -213,6 +192,51 @@ pub fn evaluate(request: &str) -> Result<Evaluation, RequestError> {
     Ok(Evaluation { json, warnings })
 }
 
+/// `t`, refused unless finite.
+pub fn time(t: f64) -> Result<f64, RequestError> {
+    if t.is_finite() {
+        Ok(t)
+    } else {
+        Err(RequestError::NonFinite { field: "t".into() })
+    }
+}
+
+/// The check of each quaternion block of state `x`, named `field` (`x`,
+/// or a batch row's `x[3]`), that every door to the model applies: a
+/// length the model cannot normalise (zero among them) is refused; one
+/// more than [`QUATERNION_WARNING`] from unit length is accepted (the model
+/// uses `q / |q|`) with its block's name and the warning returned.
+pub fn quaternions(
+    field: &str,
+    x: &[f64; NX],
+) -> Result<Vec<(&'static str, String)>, RequestError> {
+    let mut warnings = Vec::new();
+    for block in blocks::X.iter().filter(|b| b.kind == Kind::Quaternion) {
+        let field = format!("{field}.{}", block.name);
+        let q = blocks::entries(x, block);
+        // Scaled, so that the length itself cannot overflow; a zero
+        // quaternion is |q| = 0, not the 0/0 of its scaling.
+        let scale = q.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        let norm = if scale == 0.0 {
+            0.0
+        } else {
+            scale * q.iter().map(|v| (v / scale).powi(2)).sum::<f64>().sqrt()
+        };
+        if !(QUATERNION_NORMS.0..=QUATERNION_NORMS.1).contains(&norm) {
+            return Err(RequestError::QuaternionNorm { field, norm });
+        }
+        if (norm - 1.0).abs() > QUATERNION_WARNING {
+            let warning = format!(
+                "{field}: |q| = {} is more than {} from unit length; the model uses q / |q|",
+                Num(norm),
+                Num(QUATERNION_WARNING)
+            );
+            warnings.push((block.name, warning));
+        }
+    }
+    Ok(warnings)
+}
+
 /// An input vector, zero where the request gives nothing.
 fn input<S, const N: usize>(
     field: &'static str,
@@ -225,8 +249,11 @@ fn input<S, const N: usize>(
     }
 }
 
-/// A checked fixed-size copy of a finite input vector.
-fn fixed<const N: usize>(field: &'static str, values: &[f64]) -> Result<[f64; N], RequestError> {
+/// A checked fixed-size copy of a finite input vector named `field`.
+pub fn fixed<const N: usize>(
+    field: &'static str,
+    values: &[f64],
+) -> Result<[f64; N], RequestError> {
     let array: [f64; N] = values.try_into().map_err(|_| RequestError::Length {
         field,
         expected: N,
