@@ -11,8 +11,9 @@ CARGO_TARGET_DIR), so the dependencies are built once.
 
 reordered: derive/layout.py flattens the test masses and optical
 assemblies in the order 2, 1 and puts q_s first in x; after regenerating,
-`cargo test --workspace --release` must pass unchanged. It passes only if
-no hand-written code knows an offset.
+`cargo test --workspace --release` must pass unchanged (but for the
+documentation's examples, written in the default layout). It passes only
+if no hand-written code knows an offset.
 
 variant: a charge force on test mass 1, F_Q1 = q_1 E_1 (docs/changing-the-
 model.md): a new parameter q_1 [C] and a new disturbance block E_1 [V/m],
@@ -123,7 +124,10 @@ def check_reordered(tree, target, env):
     x = layout_blocks(tree, "x")
     if x[0] != "q_s" or x.index("r_M2") > x.index("r_M1"):
         sys.exit(f"the reordering did not take: x = {x}")
-    run(["cargo", "test", "--workspace", "--release"], tree, env=env)
+    # The documentation's examples are written in the default layout (the
+    # README's `dfacs rhs` state vector): tests/documentation.rs still checks
+    # their markers here, but runs them in the default layout alone.
+    run(["cargo", "test", "--workspace", "--release", "--", "--skip", "docs_run_"], tree, env=env)
 
 
 def check_variant(tree, target, env):

@@ -2,7 +2,8 @@
 //! `dfacs_ss.m` it writes beside it: the `ss` has the signal names of the
 //! states, inputs and outputs, the input groups, the program and model
 //! provenance, and the poles of the linear model (paired with
-//! `linear.json`'s eigenvalues). Needs `octave` and `octave-control`
+//! `linear.json`'s eigenvalues; tests/documentation.rs runs the README's
+//! example). Needs `octave` and `octave-control`
 //! (Debian); under `CI=true` a missing Octave fails the test.
 
 mod common;
@@ -118,27 +119,6 @@ fn octave_builds_the_named_grouped_model_with_its_poles() {
         want_groups.push(format!("{} {}", b.name, indices(r.start + NU..r.end + NU)));
     }
     assert_eq!(facts(&lines, "group"), want_groups);
-
-    // The README's example runs in the folder as it stands.
-    let readme = include_str!("../README.md");
-    let example = readme
-        .split("### Linear models in MATLAB and GNU Octave")
-        .nth(1)
-        .and_then(|s| s.split("```matlab\n").nth(1))
-        .and_then(|s| s.split("```").next())
-        .expect("the README's MATLAB example");
-    let readme_run = Command::new("octave")
-        .args(["--no-gui", "--quiet", "--no-window-system", "--eval"])
-        .arg(format!("pkg load control; {example}"))
-        .current_dir(dir.path())
-        .output()
-        .expect("octave runs");
-    let printed = String::from_utf8_lossy(&readme_run.stdout);
-    assert!(
-        readme_run.status.success() && printed.contains(DERIVE_SHA256),
-        "{printed}\n{}",
-        String::from_utf8_lossy(&readme_run.stderr)
-    );
 
     // Poles: each of Octave's paired with the nearest unused eigenvalue of
     // linear.json, within 1e-9 of the largest modulus.
