@@ -46,6 +46,11 @@ use std::process::{Command, Output};
 
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
 
+/// The most seconds one command of a block may take, far above the longest
+/// (the closed-loop day, under half a minute on 2 shared cores): a block
+/// that hangs (a cluster that never closes) fails instead.
+const LIMIT_S: u32 = 300;
+
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Kind {
     Run,
@@ -295,10 +300,12 @@ impl Workspace {
         self.dir.path().join("repo")
     }
 
-    /// `program ARGS` in the copy, `bin` first on the PATH.
+    /// `program ARGS` in the copy, `bin` first on the PATH, stopped by
+    /// coreutils' `timeout` (exit status 124) after [`LIMIT_S`].
     fn command(&self, program: &str) -> Command {
         let path = std::env::var("PATH").unwrap_or_default();
-        let mut c = Command::new(program);
+        let mut c = Command::new("timeout");
+        c.arg(LIMIT_S.to_string()).arg(program);
         c.current_dir(self.repo()).env(
             "PATH",
             format!("{}:{path}", self.dir.path().join("bin").display()),
@@ -319,7 +326,11 @@ fn copy_tree(from: &Path, to: &Path, top: bool) {
     for entry in std::fs::read_dir(from).expect("a folder") {
         let entry = entry.expect("an entry");
         let name = entry.file_name();
-        let skip = name == ".git" || name == "target" || (top && name == "runs");
+        // Build folders, caches and run outputs, none of which a block reads.
+        let skip = [".git", "target", "__pycache__", ".pytest_cache"]
+            .iter()
+            .any(|s| name == *s)
+            || (top && (name == "runs" || name == "validation"));
         let kind = entry.file_type().expect("a file type");
         if skip || kind.is_symlink() {
             continue;
