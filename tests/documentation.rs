@@ -22,12 +22,14 @@
 //!   any other TOML block is parsed as TOML.
 //! - ``excerpt of `FILE` ``: the block is FILE's text verbatim (FILE is
 //!   compiled and run by its own test), the check of a C fragment.
+//! - ``values of `FILE` ``: every number of the block is one that FILE
+//!   writes (the same double), the check of a table of numbers.
 //!
 //! Blocks run by language: `sh` through `bash -e -o pipefail` (check: `bash
 //! -n`), `python` through `python3` (check: `ast.parse`), `matlab` through
 //! GNU Octave (skipped without it or its control package, a failure under
 //! `CI=true`, as `tests/octave.rs`), `toml` as above. A block without a
-//! language is plain text: `check`, with nothing to parse. A Python block
+//! language is plain text, checked by its `values of` alone. A Python block
 //! that imports `dfacs` needs the package (the README's test command
 //! installs it): skipped without it, a failure under `CI=true`.
 //!
@@ -65,6 +67,7 @@ enum Clause {
     InFile(String, String, String),
     Scenario,
     ExcerptOf(String),
+    ValuesOf(String),
 }
 
 #[derive(Debug)]
@@ -123,6 +126,10 @@ fn clause(s: &str) -> Result<(Clause, &str), String> {
     if let Some(rest) = s.strip_prefix("excerpt of ") {
         let (file, rest) = quoted(rest)?;
         return Ok((Clause::ExcerptOf(file), rest));
+    }
+    if let Some(rest) = s.strip_prefix("values of ") {
+        let (file, rest) = quoted(rest)?;
+        return Ok((Clause::ValuesOf(file), rest));
     }
     if let Some(rest) = s.strip_prefix("replace ") {
         let (a, b, rest) = replacement(rest)?;
@@ -261,9 +268,10 @@ struct Workspace {
 impl Workspace {
     fn new(copy: bool) -> Self {
         let dir = tempfile::tempdir().expect("temp dir");
-        match copy {
-            true => copy_tree(Path::new(ROOT), &dir.path().join("repo"), true),
-            false => std::fs::create_dir(dir.path().join("repo")).expect("repo"),
+        if copy {
+            copy_tree(Path::new(ROOT), &dir.path().join("repo"), true);
+        } else {
+            std::fs::create_dir(dir.path().join("repo")).expect("repo");
         }
         let target = Path::new(env!("CARGO_BIN_EXE_dfacs"))
             .parent()
@@ -392,7 +400,7 @@ fn prepare(block: &Block, ws: &Workspace) -> Result<String, String> {
                     return Err(format!("`{cmd}` failed: {why}"));
                 }
             }
-            Clause::Scenario | Clause::ExcerptOf(_) => {}
+            Clause::Scenario | Clause::ExcerptOf(_) | Clause::ValuesOf(_) => {}
         }
     }
     Ok(text)
@@ -567,6 +575,49 @@ fn docs_run_toml_blocks() {
                 "runs/block",
                 "-q",
             ])),
+        }
+    });
+}
+
+/// The numbers of `text`: its words that read as a double, with a digit
+/// and a decimal point or an exponent (a unit's power, `s^-2`, is none).
+fn numbers(text: &str) -> Vec<f64> {
+    text.split(|c: char| !(c.is_ascii_digit() || "eE.+-".contains(c)))
+        .filter(|w| w.contains(|c: char| c.is_ascii_digit()) && w.contains(['.', 'e', 'E']))
+        .filter_map(|w| w.parse().ok())
+        .collect()
+}
+
+#[test]
+fn numbers_are_the_values_not_the_units() {
+    assert_eq!(
+        numbers("K_RT [s^-2 m/rad]  rows x\n   4.0031e-10  -3.4E+2  7 2.5\n"),
+        [4.0031e-10, -340.0, 2.5]
+    );
+}
+
+#[test]
+fn docs_text_blocks_hold_the_values_of_their_source() {
+    each("", |block, text, _| {
+        let mut checked = false;
+        for c in &block.clauses {
+            let Clause::ValuesOf(file) = c else { continue };
+            let source = std::fs::read_to_string(Path::new(ROOT).join(file))
+                .map_err(|e| format!("{file}: {e}"))?;
+            let known: Vec<u64> = numbers(&source).iter().map(|v| v.to_bits()).collect();
+            let missing: Vec<f64> = numbers(text)
+                .into_iter()
+                .filter(|v| !known.contains(&v.to_bits()))
+                .collect();
+            if !missing.is_empty() {
+                return Err(format!("{missing:?} are not in {file}"));
+            }
+            checked = true;
+        }
+        if checked {
+            Ok(())
+        } else {
+            Err("a text block names the file of its values (`values of`)".to_owned())
         }
     });
 }
