@@ -32,9 +32,7 @@ fn wiring_sites(dir: &Path, own: &Path, sites: &mut Vec<String>) {
             wiring_sites(&path, own, sites);
             continue;
         }
-        let source = path
-            .extension()
-            .is_some_and(|e| e == "rs" || e == "py");
+        let source = path.extension().is_some_and(|e| e == "rs" || e == "py");
         if !source || path == own {
             continue;
         }
@@ -161,7 +159,9 @@ fn an_unstable_loop_is_loud() {
         serde_json::from_slice(&std::fs::read(run.join("run.json")).expect("run.json"))
             .expect("JSON");
     assert_eq!(record["loop"]["verdict"], "unstable", "{}", record["loop"]);
-    let modulus = record["loop"]["largest_modulus"].as_f64().expect("a modulus");
+    let modulus = record["loop"]["largest_modulus"]
+        .as_f64()
+        .expect("a modulus");
     assert!(modulus > 1.0, "{modulus}");
     // The modulus is the largest of controller.json's poles on the truth.
     let loops: serde_json::Value =

@@ -4,6 +4,10 @@
 //! spacecraft attitude modes from the torque-free composite body, the
 //! test-mass stiffness modes from K = S_TT / m_M, and the flexure modes
 //! of the optical assemblies.
+#![allow(
+    clippy::expect_used,
+    reason = "a test's helpers fail the test as its body does, by panicking"
+)]
 
 use dfacs_analysis::linear::modes::{self, Mode};
 use dfacs_analysis::linear::reduction::reduced_blocks;

@@ -4,6 +4,11 @@
 //! requirement, each residual as the linear noise budget predicts unless a
 //! command acting on it saturated, and the loop stable on the truth model.
 
+#![allow(
+    clippy::expect_used,
+    reason = "a test's helpers fail the test as its body does, by panicking"
+)]
+
 use std::sync::atomic::AtomicBool;
 
 use dfacs_analysis::closed_loop::{BINS_PER_DECADE, BudgetReport};
@@ -49,16 +54,11 @@ fn the_closed_loop_day_stays_in_the_gaps_and_within_the_noise_budget() {
     let gap = flown.resolved.housing.gap;
     assert_eq!(verdict.excursions.len(), 2);
     for (tm, e) in verdict.excursions.iter().enumerate() {
-        for axis in 0..3 {
-            println!(
-                "TM{} axis {axis}: {:.3e} m of {:.1e}",
-                tm + 1,
-                e.offset[axis],
-                gap[axis]
-            );
-            assert!(e.offset[axis] < 1e-2 * gap[axis], "TM{}: {e:?}", tm + 1);
-            // The excursion is the log's own largest offset.
-            assert_eq!(e.offset[axis], flown.residual.max_offset[tm][axis]);
+        // The excursion is the log's own largest offset.
+        assert_eq!(e.offset, flown.residual.max_offset[tm]);
+        for (axis, (offset, gap)) in e.offset.iter().zip(gap).enumerate() {
+            println!("TM{} axis {axis}: {offset:.3e} m of {gap:.1e}", tm + 1);
+            assert!(*offset < 1e-2 * gap, "TM{}: {e:?}", tm + 1);
         }
     }
     let Stability::Stable { largest_modulus } = verdict.stability else {
