@@ -4,7 +4,7 @@
 use std::sync::atomic::AtomicBool;
 
 use dfacs_io::output::Status;
-use dfacs_run::{Flown, FlyOptions, Format, Prepared, Source, Stability, Verdict};
+use dfacs_run::{Flown, FlyOptions, Format, Prepared, Scope, Source, Stability, Verdict};
 use serde::{Deserialize, Serialize};
 
 use crate::spec::Campaign;
@@ -97,7 +97,7 @@ impl Campaign {
             stop,
             per_sample: false,
         });
-        let verdict = flown.judge();
+        let verdict = flown.judge_in(Scope::Metrics);
         match &verdict.status {
             Status::Complete => {}
             Status::Interrupted(_) => return None,

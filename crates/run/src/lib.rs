@@ -30,4 +30,4 @@ pub use folder::RunRecord;
 pub use linear::LinearModel;
 pub use prepare::{Flown, FlyOptions, Prepared};
 pub use source::{Format, Resolution, Source};
-pub use verdict::{Stability, Verdict};
+pub use verdict::{Scope, Stability, Verdict};

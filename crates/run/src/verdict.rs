@@ -8,7 +8,7 @@ use dfacs_analysis::closed_loop::{
     BudgetReport, ComplianceReport, DesignRecord, Excursion, LoopFigures, analyse, budget_report,
     excursions,
 };
-use dfacs_analysis::control::loop_model::LoopError;
+use dfacs_analysis::control::loop_model::{LoopError, closed_loop_poles};
 use dfacs_analysis::control::noise_budget::NoiseLoop;
 use dfacs_core::blocks;
 use dfacs_core::state::{NU, NW};
@@ -41,21 +41,27 @@ impl Stability {
         matches!(self, Stability::Unstable { .. })
     }
 
-    fn of(figures: &LoopFigures) -> Self {
-        let outside = figures
-            .closed_loop_poles
-            .iter()
-            .filter(|p| p.modulus >= 1.0)
-            .count();
-        if outside == 0 {
-            Stability::Stable {
-                largest_modulus: figures.largest_modulus,
-            }
+    /// The stability of a loop with closed-loop poles of these moduli.
+    fn of(moduli: impl Iterator<Item = f64>) -> Self {
+        let (largest_modulus, poles_outside) = moduli.fold((0.0_f64, 0), |(largest, n), m| {
+            (largest.max(m), n + usize::from(m >= 1.0))
+        });
+        if poles_outside == 0 {
+            Stability::Stable { largest_modulus }
         } else {
             Stability::Unstable {
-                largest_modulus: figures.largest_modulus,
-                poles_outside: outside,
+                largest_modulus,
+                poles_outside,
             }
+        }
+    }
+
+    /// Why a loop with a sensor slower than the controller is not analysed.
+    fn multi_rate() -> Self {
+        Stability::NotAnalysed {
+            why: "a sensor samples slower than the controller, so the loop is periodic rather \
+                  than time-invariant at the controller's rate"
+                .to_owned(),
         }
     }
 
@@ -76,6 +82,20 @@ impl Stability {
             }
         }
     }
+}
+
+/// How far a run is judged.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Scope {
+    /// Everything a run folder records: the loop's poles, margins and
+    /// shapes on the truth model, an LQG's design on its own model, the
+    /// noise budget, and the rest.
+    Full,
+    /// What a campaign run keeps: the loop's stability (its closed-loop
+    /// poles alone), excursions, compliance, saturation and effort; no
+    /// loop shapes, margins, design figures or noise budget, each of which
+    /// costs seconds a run.
+    Metrics,
 }
 
 /// What a run is judged by. Each judgement that could not be made holds
@@ -124,8 +144,13 @@ impl Verdict<'_> {
 }
 
 impl Flown {
-    /// Judges the run.
+    /// Judges the run in full, as its run folder records it.
     pub fn judge(&self) -> Verdict<'_> {
+        self.judge_in(Scope::Full)
+    }
+
+    /// Judges the run as far as `scope` asks.
+    pub fn judge_in(&self, scope: Scope) -> Verdict<'_> {
         let status = Status::of(self.outcome.error.as_ref());
         let mut warnings = run_warnings(&self.resolved, &self.outcome.history);
         let complete = status == Status::Complete;
@@ -147,8 +172,12 @@ impl Flown {
             let why = "the run was interrupted".to_owned();
             (None, Stability::NotAnalysed { why }, None)
         } else {
-            match loop_record(flown) {
-                Ok((record, stability)) => (Some(record), stability, None),
+            let judged = match scope {
+                Scope::Full => loop_record(flown).map(|(record, s)| (Some(record), s)),
+                Scope::Metrics => stability(flown).map(|s| (None, s)),
+            };
+            match judged {
+                Ok((record, stability)) => (record, stability, None),
                 Err(e) => {
                     let why = format!("the loop's analysis failed: {e}");
                     (None, Stability::NotAnalysed { why: why.clone() }, Some(why))
@@ -165,7 +194,7 @@ impl Flown {
                 .map_err(|e| format!("no spectrum: {e}"))
         });
         let saturated = self.saturated();
-        let budget = judged.map(|j| {
+        let budget = judged.filter(|_| scope == Scope::Full).map(|j| {
             let (asd_u, asd_w) = self
                 .resolved
                 .noise
@@ -225,6 +254,15 @@ impl Flown {
     }
 }
 
+/// The stability of the loop alone, from its closed-loop poles.
+fn stability(flown: &FlownLoop) -> Result<Stability, LoopError> {
+    if !flown.spec.sensors.at_controller_rate() {
+        return Ok(Stability::multi_rate());
+    }
+    let poles = closed_loop_poles(&flown.plant, &flown.controller)?;
+    Ok(Stability::of(poles.iter().map(|z| z.norm())))
+}
+
 /// Why a judgement was not made, where it was tried.
 fn not_judged<T>(judgement: &Option<Result<T, String>>) -> Option<&String> {
     match judgement {
@@ -242,14 +280,9 @@ fn loop_record(flown: &FlownLoop) -> Result<(LoopRecord<'_>, Stability), LoopErr
     } else {
         None
     };
-    let stability = truth.as_ref().map_or_else(
-        || Stability::NotAnalysed {
-            why: "a sensor samples slower than the controller, so the loop is periodic rather \
-                  than time-invariant at the controller's rate"
-                .to_owned(),
-        },
-        Stability::of,
-    );
+    let stability = truth.as_ref().map_or_else(Stability::multi_rate, |t| {
+        Stability::of(t.closed_loop_poles.iter().map(|p| p.modulus))
+    });
     let design = flown.design.as_ref().map(DesignRecord::new).transpose()?;
     Ok((LoopRecord::new(flown, truth, design), stability))
 }
