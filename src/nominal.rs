@@ -26,7 +26,7 @@ pub fn table(params: &Params<f64>) -> String {
         let _ = writeln!(
             out,
             "{:<8} {:>24.16e} {:>24.16e}  {unit}",
-            names::X[i],
+            blocks::entry_name(&names::X, i),
             x[i],
             xdot[i]
         );

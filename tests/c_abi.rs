@@ -12,6 +12,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
 use common::{load_vectors, max_block_scaled_error};
+use dfacs_core::blocks::signal_name;
 use dfacs_core::layout::names;
 use dfacs_core::params::Params;
 use dfacs_core::state::{NX, nominal};
@@ -171,7 +172,8 @@ fn the_readme_example_prints_f_at_the_operating_point() {
     assert_eq!(lines.len(), NX);
     for ((line, name), value) in lines.iter().zip(names::X).zip(want) {
         let (head, number) = line.split_once(" = ").expect("name = value");
-        assert_eq!(head, format!("d{name}/dt"));
+        // The C ABI names entries by their signal names.
+        assert_eq!(head, format!("d{}/dt", signal_name(name)));
         assert_eq!(number.parse::<f64>().expect("a number"), value, "{name}");
     }
 }

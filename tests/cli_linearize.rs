@@ -51,8 +51,8 @@ fn writes_the_taiji_model_and_reports_it() {
     let (code, stdout, stderr) = run(&["--output", out]);
     assert_eq!(code, 0, "{stderr}");
     for needle in [
-        "d(v_s.1)/dt = +1.032664e-6 m/s^2",
-        "d(w_s.2)/dt",
+        "d(v_s_1)/dt = +1.032664e-6 m/s^2",
+        "d(w_s_2)/dt",
         "S translation 100%",
         "S attitude 100%",
         "TM1 translation",
@@ -81,9 +81,9 @@ fn writes_the_taiji_model_and_reports_it() {
         .reduced
         .states
         .iter()
-        .position(|s| s.name == "dth_s.1")
+        .position(|s| s.name == "dth_s_1")
         .expect("dth_s");
-    assert_eq!(json["states"][dth_s]["name"], "dth_s.1");
+    assert_eq!(json["states"][dth_s]["name"], "dth_s_1");
     assert_eq!(json["states"][dth_s]["unit"], "rad");
     let tau_1 = dfacs_core::layout::index::u::TAU_1;
     assert_eq!(json["inputs"][tau_1]["name"], "tau_1");
@@ -95,9 +95,8 @@ fn writes_the_taiji_model_and_reports_it() {
 /// Python reads `.npz` with numpy and `.mat` with scipy.io.loadmat; every
 /// matrix must equal the JSON's bit for bit (JSON numbers are printed so
 /// that they read back to the same double); the names are the JSON's
-/// element names as signal names ('.' written '_'), as numpy text and as
-/// MATLAB cell arrays; all three files carry the program version and the
-/// model's hash.
+/// (signal names, no '.'), as numpy text and as MATLAB cell arrays; all
+/// three files carry the program version and the model's hash.
 const READ_BACK: &str = r#"
 import json, sys
 import numpy as np, scipy.io as sio
@@ -124,12 +123,12 @@ for k, v in want.items():
     assert mk.shape == shape, (k, mk.shape, shape)
     assert np.array_equal(mk, w.reshape(shape)), k
 assert np.array_equal(z["C"], np.eye(len(j["states"]))) and not z["D"].any()
-signal = lambda n: n.replace(".", "_")
 cell = lambda key: [str(e[0]) if e.size else "" for e in m[key].ravel()]
 for key, entries in [("state", j["states"]), ("output", j["outputs"]),
                      ("input", j["inputs"]), ("disturbance", j["disturbances"]),
                      ("full_state", j["full"]["states"])]:
-    names = [signal(e["name"]) for e in entries]
+    names = [e["name"] for e in entries]
+    assert all("." not in n for n in names), key
     units = [e["unit"] for e in entries]
     assert list(z[key + "_names"]) == names, key
     assert list(z[key + "_units"]) == units, key

@@ -2,31 +2,14 @@
 //! `type = "state-space"` with nothing but the file: its saturation and
 //! computation delay come with it, and the same sensors and noise give the
 //! same history, every signal and every bit. So does its `.mat` form,
-//! written by scipy with the names as a cell array of char (inputs) and a
-//! char matrix (outputs).
-
-use std::path::Path;
+//! written by scipy with the names as a cell array of char (inputs and
+//! states) and a char matrix (outputs).
 
 mod common;
 
-use common::{closed_loop_with, python, simulate_into};
+use common::{closed_loop_with, npz_arrays as arrays, python, simulate_into};
 
 const SHIPPED: &str = include_str!("../scenarios/taiji-closed-loop.toml");
-
-/// The arrays of an `.npz` file, as raw `.npy` bytes by name.
-fn arrays(path: &Path) -> Vec<(String, Vec<u8>)> {
-    let file = std::fs::File::open(path).expect("opens");
-    let mut zip = zip::ZipArchive::new(file).expect("a zip");
-    (0..zip.len())
-        .map(|i| {
-            let mut entry = zip.by_index(i).expect("an entry");
-            let name = entry.name().expect("a name").into_owned();
-            let mut bytes = Vec::new();
-            std::io::Read::read_to_end(&mut entry, &mut bytes).expect("reads");
-            (name, bytes)
-        })
-        .collect()
-}
 
 /// `controller.npz` in the folder on stdin as `controller.mat`.
 const TO_MAT: &str = r#"
@@ -38,6 +21,7 @@ z = np.load(d + "/controller.npz")
 v = {k: z[k] for k in ["Ac", "Bc", "Cc", "Dc", "cc", "Ts", "saturation", "computation_delay"]}
 v["input_names"] = np.array([str(s) for s in z["input_names"]], dtype=object)
 v["output_names"] = [str(s) for s in z["output_names"]]
+v["state_names"] = np.array([str(s) for s in z["state_names"]], dtype=object)
 sio.savemat(d + "/controller.mat", v, do_compression=False)
 "#;
 

@@ -99,7 +99,7 @@ fn a_non_finite_control_input_is_named_with_its_time() {
         else {
             panic!("not an input fault: {:?}", outcome.error);
         };
-        assert_eq!((entry.as_str(), *source), ("u.F_T.2", "control law"));
+        assert_eq!((entry.as_str(), *source), ("u.F_T_2", "control law"));
         // The first evaluation at or after 2 s, within one step of it.
         assert!((2.0..2.5).contains(t), "t = {t}");
         // And the integrator stopped on the spoilt state, within a step (0.5 s
@@ -114,7 +114,7 @@ fn a_non_finite_control_input_is_named_with_its_time() {
         let message = outcome.error.as_ref().map(ToString::to_string);
         let message = message.unwrap_or_default();
         assert!(
-            message.contains("u.F_T.2") && message.contains("NaN"),
+            message.contains("u.F_T_2") && message.contains("NaN"),
             "{message}"
         );
         // The history stops before the fault and holds only finite rows.

@@ -195,7 +195,7 @@ w = {{ {w} }}
     # E_1 against F_DM1).
     def trajectory(run):
         lines = (run / "history.csv").read_text().splitlines()
-        end = next(i for i, h in enumerate(lines[0].split(",")) if h.startswith("F_T."))
+        end = next(i for i, h in enumerate(lines[0].split(",")) if h.startswith("F_T_"))
         return [",".join(line.split(",")[:end]) for line in lines]
 
     charge, force_run = (trajectory(runs[k]) for k in ("charge", "force"))

@@ -12,7 +12,7 @@ use std::path::Path;
 use std::process::Command;
 
 use dfacs_analysis::linear::{disturbances, inputs};
-use dfacs_core::blocks::{self, signal_name};
+use dfacs_core::blocks;
 use dfacs_core::layout::provenance::DERIVE_SHA256;
 use dfacs_core::state::NU;
 use serde_json::Value;
@@ -93,14 +93,14 @@ fn octave_builds_the_named_grouped_model_with_its_poles() {
         .as_array()
         .expect("states")
         .iter()
-        .map(|s| signal_name(s["name"].as_str().unwrap_or_default()))
+        .map(|s| s["name"].as_str().unwrap_or_default().to_owned())
         .collect();
     assert_eq!(facts(&lines, "state"), states);
     assert_eq!(facts(&lines, "output"), states);
     let want_inputs: Vec<String> = inputs()
         .iter()
         .chain(&disturbances())
-        .map(|s| signal_name(&s.name))
+        .map(|s| s.name.clone())
         .collect();
     assert_eq!(facts(&lines, "input"), want_inputs);
 

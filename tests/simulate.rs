@@ -73,10 +73,10 @@ fn the_default_runs_end_to_end_into_a_run_folder() {
     // per output time.
     let (header, rows) = read_csv(&run.join("history.csv"));
     assert_eq!(header.len(), 1 + NX + NU + NW);
-    assert_eq!(header[1 + NX], "F_T.1 [N]");
+    assert_eq!(header[1 + NX], "F_T_1 [N]");
     assert_eq!(header[0], "t [s]");
     use dfacs_core::layout::index::x as at;
-    assert_eq!(header[1 + at::R_M1_1], "r_M1.1 [m]");
+    assert_eq!(header[1 + at::R_M1_1], "r_M1_1 [m]");
     assert_eq!(header[1 + at::DZETA1], "dzeta1 [rad/s]");
     for h in &header {
         let (name, unit) = h.split_once(" [").expect("name [unit]");

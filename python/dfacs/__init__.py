@@ -28,10 +28,10 @@ from . import _dfacs
 NX, NU, NW, NP = _dfacs.sizes()
 """The sizes of x, u, w and p in this build's layout."""
 
-X_NAMES = _dfacs.element_names("x")
-U_NAMES = _dfacs.element_names("u")
-W_NAMES = _dfacs.element_names("w")
-P_NAMES = _dfacs.element_names("p")
+X_NAMES = _dfacs.signal_names("x")
+U_NAMES = _dfacs.signal_names("u")
+W_NAMES = _dfacs.signal_names("w")
+P_NAMES = _dfacs.signal_names("p")
 
 Array = npt.NDArray[np.float64]
 
@@ -40,8 +40,9 @@ QuaternionWarning.__module__ = __name__
 
 
 def signal_name(name: str) -> str:
-    """The one mapping from element names to signal names: every character
-    other than a letter, digit or _ becomes _ (F_T.1 -> F_T_1)."""
+    """The one mapping from docs/model.md's element names to signal names:
+    every character other than a letter, digit or _ becomes _ (F_T.1 ->
+    F_T_1). Every name dfacs gives (X_NAMES, files) is a signal name already."""
     return _dfacs.signal_name(name)
 
 

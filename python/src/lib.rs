@@ -114,9 +114,10 @@ fn sizes() -> (usize, usize, usize, usize) {
     (NX, NU, NW, NP)
 }
 
-/// The element names of `vector` ("x", "u", "w" or "p").
+/// The signal names of `vector`'s entries ("x", "u", "w" or "p"): `F_T_1`,
+/// the names of every file.
 #[pyfunction]
-fn element_names(vector: &str) -> PyResult<Vec<String>> {
+fn signal_names(vector: &str) -> PyResult<Vec<String>> {
     let list: &[&str] = match vector {
         "x" => &names::X,
         "u" => &names::U,
@@ -129,10 +130,11 @@ fn element_names(vector: &str) -> PyResult<Vec<String>> {
             )));
         }
     };
-    Ok(list.iter().map(|s| (*s).to_owned()).collect())
+    Ok(dfacs_core::blocks::signal_names(list))
 }
 
-/// The one mapping from element names to signal names (`F_T.1` -> `F_T_1`).
+/// The one mapping from docs/model.md's element names to signal names
+/// (`F_T.1` -> `F_T_1`); the identity on a signal name.
 #[pyfunction]
 fn signal_name(name: &str) -> String {
     layout_signal_name(name)
@@ -671,7 +673,7 @@ fn campaign_summarise(output: &str) -> PyResult<String> {
 fn _dfacs(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("QuaternionWarning", m.py().get_type::<QuaternionWarning>())?;
     m.add_function(wrap_pyfunction!(sizes, m)?)?;
-    m.add_function(wrap_pyfunction!(element_names, m)?)?;
+    m.add_function(wrap_pyfunction!(signal_names, m)?)?;
     m.add_function(wrap_pyfunction!(signal_name, m)?)?;
     m.add_function(wrap_pyfunction!(params_flat, m)?)?;
     m.add_function(wrap_pyfunction!(params_json, m)?)?;

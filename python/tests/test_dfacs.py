@@ -4,6 +4,7 @@ command line, scipy's solve_ivp and its own linear model."""
 import json
 import os
 import pathlib
+import re
 import subprocess
 import warnings
 
@@ -18,7 +19,8 @@ DFACS = os.environ.get("DFACS_BIN", str(ROOT / "target/release/dfacs"))
 
 
 def block_of(name):
-    return name.split(".")[0]
+    # A signal name is its block's name with the component (r_M1_3).
+    return re.sub(r"_\d+$", "", name)
 
 
 def block_scaled_error(got, want, names):
@@ -32,7 +34,8 @@ def block_scaled_error(got, want, names):
 
 
 def reorder(values, file_names, layout_names):
-    table = dict(zip(file_names, values))
+    # The reference file spells docs/model.md's element names (r_M1.3).
+    table = dict(zip(map(dfacs.signal_name, file_names), values))
     return np.array([table[n] for n in layout_names])
 
 
@@ -370,7 +373,7 @@ def test_a_flown_controller_s_signals_come_back():
     run = dfacs.simulate(text.replace("span = 86400.0", "span = 20.0"))
     rows = len(run["t"])
     assert run["y"].shape == (rows, len(run["y_names"])) and "r_M1_1" in run["y_names"]
-    assert run["u_command"].shape[0] == rows and run["u_command_names"][0] == "F_T.1"
+    assert run["u_command"].shape[0] == rows and run["u_command_names"][0] == "F_T_1"
     assert run["xc"].shape[0] == rows and run["saturated"].shape == run["u_command"].shape
     # Saturated samples per 10 s interval: whole numbers, at most its 100
     # samples (the first row closes no interval).

@@ -79,7 +79,7 @@ def test_the_verdict_of_a_run_without_a_folder():
     assert run.requirement_met is None
     assert run.stability["verdict"] == "stable" and run.stability["largest_modulus"] < 1.0
     assert [len(e["offset"]) for e in run.excursions] == [3, 3]
-    assert set(run.saturated) == {dfacs.signal_name(n) for n in run.signal_names["u_command"]}
+    assert set(run.saturated) == set(run.signal_names["u_command"])
     assert set(run.effort) >= {"F_T", "M_T"}
     poles = run.loops["flown"]["closed_loop_poles"]
     assert max(p["modulus"] for p in poles) == run.stability["largest_modulus"]

@@ -392,6 +392,21 @@ pub fn closed_loop_with(table: &str, span: f64) -> String {
         .replace("span = 86400.0", &format!("span = {span:?}"))
 }
 
+/// The arrays of an `.npz` file, as raw `.npy` bytes by name.
+pub fn npz_arrays(path: &std::path::Path) -> Vec<(String, Vec<u8>)> {
+    let file = std::fs::File::open(path).expect("opens");
+    let mut zip = zip::ZipArchive::new(file).expect("a zip");
+    (0..zip.len())
+        .map(|i| {
+            let mut entry = zip.by_index(i).expect("an entry");
+            let name = entry.name().expect("a name").into_owned();
+            let mut bytes = Vec::new();
+            std::io::Read::read_to_end(&mut entry, &mut bytes).expect("reads");
+            (name, bytes)
+        })
+        .collect()
+}
+
 /// `dfacs simulate -q -o OUT SCENARIO`, which must succeed.
 pub fn simulate_into(scenario: &std::path::Path, out: &std::path::Path) {
     let run = std::process::Command::new(env!("CARGO_BIN_EXE_dfacs"))

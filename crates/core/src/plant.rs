@@ -6,6 +6,7 @@
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use dfacs_generated as generated;
+use dfacs_physics::blocks;
 use dfacs_physics::inputs::Inputs;
 use dfacs_physics::integrate::OdeSystem;
 use dfacs_physics::layout::names;
@@ -32,13 +33,13 @@ pub struct InputFault {
 }
 
 impl InputFault {
-    /// The entry's name, `u.F_T.2` or `w.tau_D1`.
+    /// The entry's name, `u.F_T_2` or `w.tau_D1`: its vector and signal name.
     pub fn name(&self) -> String {
         let (vector, list): (&str, &[&str]) = match self.vector {
             InputVector::U => ("u", &names::U),
             InputVector::W => ("w", &names::W),
         };
-        format!("{vector}.{}", list.get(self.entry).copied().unwrap_or("?"))
+        format!("{vector}.{}", blocks::entry_name(list, self.entry))
     }
 }
 
@@ -148,6 +149,6 @@ impl<I: Inputs> OdeSystem<f64, NX> for Plant<'_, I> {
     fn entry_name(&self, i: usize) -> String {
         names::X
             .get(i)
-            .map_or(format!("x[{i}]"), |n| (*n).to_owned())
+            .map_or(format!("x[{i}]"), |n| blocks::signal_name(n))
     }
 }

@@ -153,7 +153,7 @@ pub enum RunError {
     /// integrator then stopped with `then`.
     NonFiniteInput {
         t: f64,
-        /// The entry, `u.F_T.2` or `w.tau_D1`.
+        /// The entry, `u.F_T_2` or `w.tau_D1`.
         entry: String,
         value: f64,
         /// What produced it: the control law or the disturbance models.

@@ -47,7 +47,7 @@ size_t dfacs_nw(void);
 size_t dfacs_np(void);
 
 // Writes the NUL-terminated name of entry `index` of `vector` to `*name`
-// (a string that lives as long as the program; `r_M1.3`, `F_T.1`).
+// (a string that lives as long as the program; `r_M1_3`, `F_T_1`).
 //
 // # Safety
 // `name` is null or points to a writable `const char *`.

@@ -9,14 +9,14 @@
 //! unwinds into C (a panic, which the generated code cannot raise, would
 //! be [`DfacsStatus::Panic`]). Arrays are `double` in the layouts of
 //! `docs/model.md` section 4, their sizes given by [`dfacs_nx`] and its
-//! siblings; an output must not overlap an input. Names are the
-//! layout's (`r_M1.3`); `dfacs_core::blocks::signal_name` maps them to
-//! identifiers.
+//! siblings; an output must not overlap an input. Names are signal names
+//! (`dfacs_core::blocks::signal_name`: `r_M1_3`, `F_T_1`), as in every file.
 
 use std::ffi::{CString, c_char};
 use std::panic::{UnwindSafe, catch_unwind};
 use std::sync::OnceLock;
 
+use dfacs_core::blocks;
 use dfacs_core::layout::names;
 use dfacs_core::model::Model;
 use dfacs_core::params::Params;
@@ -123,9 +123,10 @@ fn c_names(vector: DfacsVector) -> &'static [CString] {
     static NAMES: OnceLock<[Vec<CString>; 4]> = OnceLock::new();
     let all = NAMES.get_or_init(|| {
         let c = |list: &[&str]| -> Vec<CString> {
-            // Layout names are identifiers with dots: never a NUL.
-            list.iter()
-                .map(|n| CString::new(*n).unwrap_or_default())
+            // Signal names are identifiers: never a NUL.
+            blocks::signal_names(list)
+                .into_iter()
+                .map(|n| CString::new(n).unwrap_or_default())
                 .collect()
         };
         [c(&names::X), c(&names::U), c(&names::W), c(&names::P)]
@@ -134,7 +135,7 @@ fn c_names(vector: DfacsVector) -> &'static [CString] {
 }
 
 /// Writes the NUL-terminated name of entry `index` of `vector` to `*name`
-/// (a string that lives as long as the program; `r_M1.3`, `F_T.1`).
+/// (a string that lives as long as the program; `r_M1_3`, `F_T_1`).
 ///
 /// # Safety
 /// `name` is null or points to a writable `const char *`.

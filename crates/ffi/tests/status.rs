@@ -126,7 +126,7 @@ fn the_functions_agree_with_the_generated_ones() {
         let status = dfacs_jacobian_pattern(DfacsVector::X, colind.as_mut_ptr(), row.as_mut_ptr());
         assert_eq!(status, DfacsStatus::Ok);
         assert_eq!(dfacs_name(DfacsVector::U, 0, &mut name), DfacsStatus::Ok);
-        assert_eq!(CStr::from_ptr(name).to_str(), Ok("F_T.1"));
+        assert_eq!(CStr::from_ptr(name).to_str(), Ok("F_T_1"));
     }
     assert_eq!(nnz, jac_x::JAC_X_NNZ);
     assert_eq!((colind, row), (jac_x::JAC_X_COLIND, jac_x::JAC_X_ROW));

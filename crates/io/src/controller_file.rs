@@ -4,7 +4,10 @@
 //! state update's constant term, zeros without it), `input_names` and
 //! `output_names` (text: numpy strings in `.npz`, lists in JSON, a cell
 //! array of char or a char matrix with one name per row in `.mat`; without
-//! them the scenario names the signals), and how it flies: `saturation`
+//! them the scenario names the signals; names are signal names, `F_T_1`,
+//! and this release still reads the dotted `F_T.1` of earlier files),
+//! optionally `state_names` (what each state is, `xhat_r_M1_1`; `xc_1`,
+//! `xc_2`, ... without them), and how it flies: `saturation`
 //! (each output's authority, in the output's unit; `inf`, or `null` in
 //! JSON, for none) and `computation_delay` (samples between a command's
 //! computation and its application). Without these two the outputs are
@@ -159,6 +162,7 @@ impl Variables {
                 d,
                 affine,
                 ts,
+                states: self.texts("state_names")?.unwrap_or_default(),
             },
             has_names,
             saturation,
@@ -275,6 +279,8 @@ struct JsonController {
     cc: Option<Vec<f64>>,
     input_names: Vec<String>,
     output_names: Vec<String>,
+    #[serde(default)]
+    state_names: Option<Vec<String>>,
     /// null: unlimited (JSON has no inf).
     #[serde(default)]
     saturation: Option<Vec<Option<f64>>>,
@@ -327,6 +333,9 @@ fn read_json(bytes: &[u8]) -> Result<Variables, FileError> {
         .collect();
     vars.push(("input_names".to_owned(), Value::Texts(j.input_names)));
     vars.push(("output_names".to_owned(), Value::Texts(j.output_names)));
+    if let Some(states) = j.state_names {
+        vars.push(("state_names".to_owned(), Value::Texts(states)));
+    }
     Ok(Variables(vars))
 }
 
@@ -536,6 +545,7 @@ pub fn write_npz(
     let shapes = [
         [controller.inputs.len() as u64],
         [controller.outputs.len() as u64],
+        [controller.states.len() as u64],
     ];
     let note_values: Vec<[String; 1]> = notes.iter().map(|(_, v)| [v.clone()]).collect();
     let mut texts = vec![
@@ -550,6 +560,14 @@ pub fn write_npz(
             values: &controller.outputs,
         },
     ];
+    // Unnamed states stay unnamed (`xc_1`, ... when shown).
+    if !controller.states.is_empty() {
+        texts.push(npz::Text {
+            name: "state_names",
+            shape: &shapes[2],
+            values: &controller.states,
+        });
+    }
     texts.extend(
         notes
             .iter()

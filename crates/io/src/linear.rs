@@ -6,7 +6,7 @@
 //! an output) and `D = 0`; the full 43-state Jacobians and the reduction
 //! maps come along under their own names. In `.npz` vectors are 1-D and
 //! scalars 0-d; in `.mat` vectors are columns, scalars 1 x 1. Names are
-//! signal names ([`signal_name`]: `F_T.1` is `F_T_1`), with their units and
+//! signal names (`dfacs_core::blocks::signal_name`: `F_T_1`), with their units and
 //! the inputs' groups (the blocks of u and w): numpy text arrays in `.npz`,
 //! cell arrays of char in `.mat` (written here, as mat5 writes numeric
 //! classes only), so `ss(..., 'StateName', S.state_names)` takes them
@@ -25,7 +25,7 @@ use dfacs_analysis::linear::discrete::Discrete;
 use dfacs_analysis::linear::modes::{Behaviour, Mode};
 use dfacs_analysis::linear::{Linearization, Signal, disturbances, inputs};
 
-use dfacs_core::blocks::{self, signal_name};
+use dfacs_core::blocks;
 use dfacs_core::state::{NU, NW};
 
 use crate::output::{ModelHash, mat_text, model_hash, npz, write_atomic};
@@ -125,7 +125,7 @@ fn names_and_units(prefix: &str, signals: &[Signal]) -> [(String, Vec<String>); 
     [
         (
             format!("{prefix}_names"),
-            signals.iter().map(|s| signal_name(&s.name)).collect(),
+            signals.iter().map(|s| s.name.clone()).collect(),
         ),
         (
             format!("{prefix}_units"),

@@ -345,7 +345,7 @@ impl ControllerSpec {
                         f("saturation"),
                         format!(
                             "entry {}: an authority must be positive, got {}",
-                            dfacs_core::layout::names::U.get(k).unwrap_or(&"?"),
+                            dfacs_core::blocks::entry_name(&dfacs_core::layout::names::U, k),
                             Num(v)
                         ),
                     ));

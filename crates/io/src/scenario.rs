@@ -1060,11 +1060,11 @@ impl Limits {
 }
 
 /// The first non-finite entry of `values`, by its name in `names`.
-fn non_finite<'a>(values: &[f64], names: &[&'a str]) -> Option<&'a str> {
+fn non_finite(values: &[f64], names: &[&str]) -> Option<String> {
     values
         .iter()
         .position(|v| !v.is_finite())
-        .map(|i| names.get(i).copied().unwrap_or("?"))
+        .map(|i| dfacs_core::blocks::entry_name(names, i))
 }
 
 impl Scenario {

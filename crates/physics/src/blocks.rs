@@ -85,6 +85,20 @@ pub fn signal_name(name: &str) -> String {
         .collect()
 }
 
+/// The signal name of entry `i` of a flat vector whose element names are
+/// `names` (`dfacs_layout::names::U`, ...), `?` past its end: the one
+/// spelling of a signal in every file, binding and message.
+pub fn entry_name(names: &[&str], i: usize) -> String {
+    names
+        .get(i)
+        .map_or_else(|| "?".to_owned(), |n| signal_name(n))
+}
+
+/// The signal names of every entry of a flat vector, in flat order.
+pub fn signal_names(names: &[&str]) -> Vec<String> {
+    names.iter().map(|n| signal_name(n)).collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::signal_name;

@@ -208,10 +208,10 @@ impl Structure {
     }
 
     /// The names of the loop inputs, in order.
-    pub fn input_names(&self) -> Vec<&'static str> {
+    pub fn input_names(&self) -> Vec<String> {
         self.inputs
             .iter()
-            .map(|i| names::U.get(i.index).copied().unwrap_or("?"))
+            .map(|i| blocks::entry_name(&names::U, i.index))
             .collect()
     }
 }
@@ -381,6 +381,12 @@ fn as_state_space(
         ts: model.ts,
         inputs: model.outputs.iter().map(|s| s.name.clone()).collect(),
         outputs: model.input_names(),
+        // The estimator's estimate of each state of the sampled plant.
+        states: model
+            .state_names
+            .iter()
+            .map(|s| format!("xhat_{s}"))
+            .collect(),
     }
 }
 
@@ -503,10 +509,10 @@ mod tests {
     #[test]
     fn the_structure_comes_from_the_layout() {
         let s = Structure::of(&Params::taiji());
-        let inputs: Vec<String> = s.input_names().iter().map(|n| n.to_string()).collect();
+        let inputs = s.input_names();
         let expected: Vec<String> = ["F_T", "M_T", "M_E1", "F_E2", "M_E2"]
             .iter()
-            .flat_map(|b| (1..=3).map(move |k| format!("{b}.{k}")))
+            .flat_map(|b| (1..=3).map(move |k| format!("{b}_{k}")))
             .chain(["tau_1".to_owned(), "tau_2".to_owned()])
             .collect();
         let mut sorted = inputs.clone();

@@ -46,13 +46,14 @@ fn entry_seed(seed: u64, entry: usize) -> u64 {
 pub struct TelemetryLayout {
     pub measurements: Vec<Signal>,
     pub commands: Vec<Signal>,
-    pub states: usize,
+    /// The controller's states ([`StateSpace::state_names`]).
+    pub states: Vec<Signal>,
 }
 
 impl TelemetryLayout {
     /// Values per row.
     pub fn width(&self) -> usize {
-        self.measurements.len() + 2 * self.commands.len() + self.states
+        self.measurements.len() + 2 * self.commands.len() + self.states.len()
     }
 
     /// The samples each command has been saturated since the start, the
@@ -145,7 +146,11 @@ impl Flight {
                 })
                 .collect(),
             commands,
-            states: controller.a.nrows(),
+            states: controller
+                .state_names()
+                .into_iter()
+                .map(|s| Signal::new(s, ""))
+                .collect(),
         };
         let width = layout.width();
         Ok(Self {

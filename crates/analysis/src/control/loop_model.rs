@@ -11,7 +11,7 @@
 
 use core::fmt;
 
-use dfacs_core::blocks::signal_name;
+use dfacs_core::blocks::{entry_name, signal_name};
 use dfacs_core::error::Echo;
 use dfacs_core::layout::names;
 use dfacs_core::params::Params;
@@ -47,6 +47,11 @@ pub struct SampledPlant {
     /// The reduced-state entries the first states are (the design
     /// states), before the delays.
     pub states: Vec<usize>,
+    /// What each state is: a design state's signal name (`r_M1_1`), then
+    /// the delay stages, `delay_r_M1_1_1` for the first of measurement
+    /// `r_M1_1`'s and `delay_F_T_1_1` for the first of command `F_T_1`'s
+    /// (the layout of [`with_delays`]).
+    pub state_names: Vec<String>,
     /// The entries of u the columns of `b` are.
     pub inputs: Vec<usize>,
     /// The measurements, rows of `measure`.
@@ -150,14 +155,36 @@ impl SampledPlant {
             ts,
         )
         .map_err(DesignError::Discrete)?;
+        let (outputs, delays) = (sensors.outputs(), sensors.delays());
         let [a, b, c, measure] = with_delays(
             &discrete.a,
             &discrete.b,
             &discrete.c,
             &sensors.matrix(&structure.states),
-            &sensors.delays(),
+            &delays,
             computation_delay,
         );
+        let stages = |name: &str, count: usize| {
+            (1..=count)
+                .map(|i| format!("delay_{name}_{i}"))
+                .collect::<Vec<_>>()
+        };
+        let commands: Vec<String> = inputs.iter().map(|&i| entry_name(&names::U, i)).collect();
+        let state_names = continuous
+            .states
+            .iter()
+            .map(|s| s.name.clone())
+            .chain(
+                outputs
+                    .iter()
+                    .zip(&delays)
+                    .flat_map(|(y, &d)| stages(&y.name, d)),
+            )
+            .chain(
+                (1..=computation_delay)
+                    .flat_map(|stage| commands.iter().map(move |u| format!("delay_{u}_{stage}"))),
+            )
+            .collect();
         let (n, size, m) = (discrete.a.nrows(), a.nrows(), inputs.len());
         let padded = |on_plant: &DMatrix<f64>| {
             let mut full = DMatrix::zeros(size, on_plant.ncols());
@@ -182,8 +209,9 @@ impl SampledPlant {
             e: padded(&noisy.e),
             applied,
             states: structure.states.clone(),
+            state_names,
             inputs: inputs.to_vec(),
-            outputs: sensors.outputs(),
+            outputs,
             ts,
         })
     }
@@ -192,7 +220,7 @@ impl SampledPlant {
     pub fn input_names(&self) -> Vec<String> {
         self.inputs
             .iter()
-            .map(|&i| signal_name(names::U.get(i).copied().unwrap_or("?")))
+            .map(|&i| entry_name(&names::U, i))
             .collect()
     }
 }

@@ -72,7 +72,8 @@ impl fmt::Display for SensorError {
 impl std::error::Error for SensorError {}
 
 /// The reduced entries a name reads: a reduced block (`r_M1`, `dth_s`)
-/// gives all its entries, an entry (`r_M1_1` or `r_M1.1`) itself.
+/// gives all its entries, an entry (`r_M1_1`, or `r_M1.1` as earlier
+/// releases spelt it) itself.
 pub fn entries_named(name: &str) -> Option<Vec<usize>> {
     if let Some(block) = reduced_blocks().into_iter().find(|b| b.name == name) {
         return Some(block.range.collect());
@@ -80,7 +81,7 @@ pub fn entries_named(name: &str) -> Option<Vec<usize>> {
     let wanted = signal_name(name);
     reduced_states()
         .iter()
-        .position(|s| signal_name(&s.name) == wanted)
+        .position(|s| s.name == wanted)
         .map(|i| vec![i])
 }
 
@@ -136,10 +137,9 @@ impl Sensors {
         let states = reduced_states();
         self.measurements()
             .map(|m| {
-                states.get(m.state).map_or_else(
-                    || Signal::new("?", ""),
-                    |s| Signal::new(signal_name(&s.name), s.unit.clone()),
-                )
+                states
+                    .get(m.state)
+                    .map_or_else(|| Signal::new("?", ""), Signal::clone)
             })
             .collect()
     }
@@ -167,11 +167,7 @@ impl Sensors {
     pub fn check(&self, structure: &Structure) -> Result<(), (usize, SensorError)> {
         let allowed = measurable(structure);
         let states = reduced_states();
-        let name = |i: usize| {
-            states
-                .get(i)
-                .map_or("?".to_owned(), |s| signal_name(&s.name))
-        };
+        let name = |i: usize| states.get(i).map_or("?".to_owned(), |s| s.name.clone());
         let mut seen: Vec<(usize, usize)> = Vec::new();
         for (k, sensor) in self.0.iter().enumerate() {
             let bad = |field: &str, message: String| {

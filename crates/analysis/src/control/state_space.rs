@@ -32,6 +32,9 @@ pub struct StateSpace {
     pub inputs: Vec<String>,
     /// The entry of u each row of `c` and `d` commands.
     pub outputs: Vec<String>,
+    /// What each state is (`xhat_r_M1_1`); empty for a controller whose
+    /// file names none, [`Self::state_names`] then gives `xc_1`, `xc_2`, ...
+    pub states: Vec<String>,
 }
 
 /// Why a controller is refused: the field and the rule.
@@ -126,9 +129,19 @@ impl StateSpace {
                 format!("must be positive and finite, got {} s", Num(self.ts)),
             ));
         }
+        if !self.states.is_empty() && self.states.len() != n {
+            return Err(refuse(
+                "state_names",
+                format!(
+                    "names {} states, the controller has {n} (rows of Ac)",
+                    self.states.len()
+                ),
+            ));
+        }
         for (field, names) in [
             ("input_names", &self.inputs),
             ("output_names", &self.outputs),
+            ("state_names", &self.states),
         ] {
             for (k, name) in names.iter().enumerate() {
                 if names[..k].contains(name) {
@@ -142,12 +155,28 @@ impl StateSpace {
         Ok(())
     }
 
-    /// The names in signal-name spelling (`F_T.1` read as `F_T_1`).
+    /// The names in signal-name spelling: a file of the previous release
+    /// that spells `F_T.1` is read as `F_T_1`.
     #[must_use]
     pub fn with_signal_names(mut self) -> Self {
-        for name in self.inputs.iter_mut().chain(self.outputs.iter_mut()) {
+        for name in self
+            .inputs
+            .iter_mut()
+            .chain(self.outputs.iter_mut())
+            .chain(self.states.iter_mut())
+        {
             *name = signal_name(name);
         }
         self
+    }
+
+    /// The name of each state: its own, or `xc_1`, `xc_2`, ... where the
+    /// controller names none.
+    pub fn state_names(&self) -> Vec<String> {
+        if self.states.is_empty() {
+            (1..=self.a.nrows()).map(|k| format!("xc_{k}")).collect()
+        } else {
+            self.states.clone()
+        }
     }
 }

@@ -46,14 +46,15 @@ impl Signal {
     }
 }
 
-/// Names and units of the entries of a flat layout from its blocks.
+/// Signal names and units of the entries of a flat layout from its
+/// blocks: the names every file and binding shows (`F_T_1`).
 fn signals(names: &[&str], layout: &'static [blocks::Block]) -> Vec<Signal> {
-    names
-        .iter()
+    blocks::signal_names(names)
+        .into_iter()
         .enumerate()
         .map(|(i, name)| {
             let unit = blocks::containing(layout, i).map_or("", |b| b.unit);
-            Signal::new(*name, unit)
+            Signal::new(name, unit)
         })
         .collect()
 }

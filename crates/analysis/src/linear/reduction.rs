@@ -89,14 +89,11 @@ pub fn reduced_states() -> Vec<Signal> {
     for block in reduced_blocks() {
         if block.is_attitude() {
             for k in 0..3 {
-                states.push(Signal::new(format!("{}.{}", block.name, k + 1), block.unit));
+                states.push(Signal::new(format!("{}_{}", block.name, k + 1), block.unit));
             }
         } else {
             for i in block.full.clone() {
-                states.push(Signal::new(
-                    names::X.get(i).copied().unwrap_or("?"),
-                    block.unit,
-                ));
+                states.push(Signal::new(blocks::entry_name(&names::X, i), block.unit));
             }
         }
     }
@@ -300,8 +297,8 @@ mod tests {
             reduced_block(block).expect("reduced").range.start
         };
         let (dth_s, q_s) = (reduced("q_s"), dfacs_core::layout::index::x::Q_S);
-        assert_eq!(r.states[dth_s], Signal::new("dth_s.1", "rad"));
-        assert_eq!(r.states[reduced("r_M1")], Signal::new("r_M1.1", "m"));
+        assert_eq!(r.states[dth_s], Signal::new("dth_s_1", "rad"));
+        assert_eq!(r.states[reduced("r_M1")], Signal::new("r_M1_1", "m"));
         assert_eq!(r.states[reduced("dzeta2")], Signal::new("dzeta2", "rad/s"));
         // q_s = (0, 0, 1, 0): a small rotation dth about body axis 1 moves
         // q by q_s (x) (0, dth/2, 0, 0) = (0, 0, 0, -dth/2) in (q0, q1, q2, q3).

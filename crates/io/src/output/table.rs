@@ -1,10 +1,11 @@
 //! The time history as a table: one row per output time; the columns `t`,
 //! the 43 state entries, and, where the run recorded them, u as applied
 //! (held command, saturation and actuator noise) and w, then a flown
-//! controller's telemetry: the measurements as it took them (`y.*`), its
-//! commands before saturation (`u_command.*`), its state (`xc.*`) and how
+//! controller's telemetry: the measurements as it took them (`y_*`), its
+//! commands before saturation (`u_command_*`), its state (`xc_*`) and how
 //! many samples each command was saturated in the interval ending at the
-//! row (`saturated.*`). Each column is named with its unit (`r_M1.3 [m]`).
+//! row (`saturated_*`). Each column is a signal name with its unit
+//! (`r_M1_3 [m]`, `u_command_F_T_1 [N]`).
 
 use std::borrow::Cow;
 use std::io::{self, BufWriter};
@@ -103,7 +104,7 @@ impl<'a> Table<'a> {
             let (m, p, n) = (
                 layout.measurements.len(),
                 layout.commands.len(),
-                layout.states,
+                layout.states.len(),
             );
             let row = move |i: usize, from: usize, len: usize| {
                 h.telemetry
@@ -112,29 +113,29 @@ impl<'a> Table<'a> {
             };
             groups.push(Group {
                 key: "y",
-                prefix: "y.",
+                prefix: "y_",
                 signals: layout.measurements.clone(),
                 values: Box::new(move |i| row(i, 0, m)),
                 contiguous: None,
             });
             groups.push(Group {
                 key: "u_command",
-                prefix: "u_command.",
+                prefix: "u_command_",
                 signals: layout.commands.clone(),
                 values: Box::new(move |i| row(i, m, p)),
                 contiguous: None,
             });
             groups.push(Group {
                 key: "xc",
-                prefix: "xc.",
-                signals: (1..=n).map(|k| Signal::new(k.to_string(), "")).collect(),
+                prefix: "xc_",
+                signals: layout.states.clone(),
                 values: Box::new(move |i| row(i, m + p, n)),
                 contiguous: None,
             });
             let saturated = &self.saturated;
             groups.push(Group {
                 key: "saturated",
-                prefix: "saturated.",
+                prefix: "saturated_",
                 signals: layout
                     .commands
                     .iter()

@@ -162,7 +162,7 @@ fn measurements(history: &History, layout: &TelemetryLayout) -> Option<Figure> {
     let mut panels: Vec<Panel> = Vec::new();
     for (k, signal) in layout.measurements.iter().enumerate() {
         let (block, label) = measured_block(&signal.name);
-        // The caption names the columns as history.csv does (`y.r_M1.1`).
+        // The caption names the columns as history.csv does (`y_r_M1_1`).
         let symbol = block.to_owned();
         let series = Series {
             label,

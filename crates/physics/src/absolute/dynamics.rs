@@ -40,7 +40,7 @@ impl<T: Real, I: Inputs> OdeSystem<T, NX> for AbsolutePath<'_, I> {
         // The absolute state uses the relative layout's slots.
         format!(
             "absolute {}",
-            dfacs_layout::names::X.get(i).copied().unwrap_or("?")
+            crate::blocks::entry_name(&dfacs_layout::names::X, i)
         )
     }
 }
