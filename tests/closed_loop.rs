@@ -349,3 +349,29 @@ fn linear_and_nonlinear_closed_loops_answer_a_small_step_alike() {
         }
     }
 }
+
+/// The LQG's states are named by what each estimates, in the layout of the
+/// sampled plant (`loop_model::with_delays`): the design states, then each
+/// computation-delay stage of every command, stage after stage.
+#[test]
+fn the_lqg_names_its_states() {
+    let p = Params::taiji();
+    let structure = Structure::of(&p);
+    let d = design(&p, &spec(), &Sensors::exact(&structure), 2).expect("designs");
+    let lin = linearize(&p, &OperatingPoint::nominal(&p, 0.0)).expect("linearises");
+    let c = &d.controller;
+    let want: Vec<String> = structure
+        .states
+        .iter()
+        .map(|&r| format!("xhat_{}", lin.reduced.states[r].name))
+        .chain((1..=2).flat_map(|stage| {
+            c.outputs
+                .iter()
+                .map(move |u| format!("xhat_delay_{u}_{stage}"))
+        }))
+        .collect();
+    assert_eq!(c.states, want);
+    assert_eq!(c.states.len(), c.a.nrows());
+    assert!(c.states.contains(&"xhat_r_M1_1".to_owned()));
+    assert!(c.check().is_ok());
+}

@@ -169,7 +169,7 @@ impl SampledPlant {
                 .map(|i| format!("delay_{name}_{i}"))
                 .collect::<Vec<_>>()
         };
-        let commands: Vec<String> = inputs.iter().map(|&i| entry_name(&names::U, i)).collect();
+        let commands = command_names(inputs);
         let state_names = continuous
             .states
             .iter()
@@ -218,11 +218,13 @@ impl SampledPlant {
 
     /// The names of the inputs (signal names of u).
     pub fn input_names(&self) -> Vec<String> {
-        self.inputs
-            .iter()
-            .map(|&i| entry_name(&names::U, i))
-            .collect()
+        command_names(&self.inputs)
     }
+}
+
+/// The signal names of the entries `inputs` of u.
+fn command_names(inputs: &[usize]) -> Vec<String> {
+    inputs.iter().map(|&i| entry_name(&names::U, i)).collect()
 }
 
 /// Why a controller cannot close the loop on a plant.
