@@ -7,11 +7,11 @@
 
 use std::collections::BTreeMap;
 use std::fs::{self, File};
-use std::io::{self, Write};
+use std::io;
 use std::path::{Path, PathBuf};
 
 use dfacs_io::loop_spec::RequirementSpec;
-use dfacs_io::output::{model_hash, write_atomic};
+use dfacs_io::output::{model_hash, write_json};
 use serde::{Deserialize, Serialize};
 
 use crate::CampaignError;
@@ -146,13 +146,6 @@ fn lock(dir: &Path) -> Result<File, CampaignError> {
         fs::TryLockError::Error(e) => at(dir)(e),
     })?;
     Ok(lock)
-}
-
-fn write_json(path: &Path, value: &impl Serialize) -> io::Result<()> {
-    write_atomic(path, |out| {
-        serde_json::to_writer_pretty(&mut *out, value).map_err(io::Error::other)?;
-        writeln!(out)
-    })
 }
 
 fn read_json<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<T, CampaignError> {

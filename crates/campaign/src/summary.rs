@@ -6,12 +6,12 @@
 //! on Dask summarises to the same bytes.
 
 use std::collections::BTreeMap;
-use std::io::{self, Write};
+use std::io;
 use std::path::Path;
 
 use dfacs_core::blocks;
 use dfacs_io::AXES;
-use dfacs_io::output::write_atomic;
+use dfacs_io::output::{write_atomic, write_json};
 use serde::Serialize;
 use statrs::distribution::{Beta, ContinuousCDF};
 
@@ -328,11 +328,7 @@ pub fn write(
             .filter_map(|r| r.error.as_deref().map(|e| (r.index, e)))
             .collect(),
     };
-    write_atomic(&dir.join("campaign.json"), |out| {
-        serde_json::to_writer_pretty(&mut *out, &summary).map_err(io::Error::other)?;
-        writeln!(out)
-    })
-    .map_err(io_at)?;
+    write_json(&dir.join("campaign.json"), &summary).map_err(io_at)?;
     let figures = crate::figures::write(dir, identity, runs)
         .map_err(|e| CampaignError::Io(format!("{}: {e}", dir.display())))?;
     Ok(brief(&summary, &figures))

@@ -16,7 +16,7 @@ use serde::Serialize;
 
 use crate::AXES;
 use crate::loop_spec::{ControllerSource, RequirementSpec};
-use crate::output::{model_hash, npz, write_atomic};
+use crate::output::{model_hash, npz, write_atomic, write_json};
 use crate::scenario::FlownLoop;
 
 /// The controller flown, in brief (its matrices are in `controller.npz`).
@@ -156,10 +156,7 @@ impl LoopRecord<'_> {
 
 /// Writes `controller.json`.
 pub fn write_controller(path: &Path, record: &LoopRecord<'_>) -> io::Result<()> {
-    write_atomic(path, |out| {
-        serde_json::to_writer_pretty(&mut *out, record).map_err(io::Error::other)?;
-        writeln!(out)
-    })
+    write_json(path, record)
 }
 
 /// Writes `asd.csv`: per judged axis, the plain Welch ASD of the total and
@@ -235,11 +232,7 @@ pub fn write_compliance(
     requirement: &RequirementSpec,
     rate: f64,
 ) -> io::Result<()> {
-    let file = compliance_document(report, requirement, rate);
-    write_atomic(path, |out| {
-        serde_json::to_writer_pretty(&mut *out, &file).map_err(io::Error::other)?;
-        writeln!(out)
-    })
+    write_json(path, &compliance_document(report, requirement, rate))
 }
 
 /// What `compliance.json` holds of `report` (sampled at `rate` [Hz]).

@@ -4,7 +4,7 @@
 //! `budget.npz` and `budget.json` (each source's share of each test
 //! mass's residual acceleration, and the run's estimate against it).
 
-use std::io::{self, Write};
+use std::io;
 use std::path::Path;
 
 use dfacs_analysis::closed_loop::BudgetReport;
@@ -12,7 +12,7 @@ use dfacs_analysis::control::loop_shapes::LoopShapes;
 use dfacs_analysis::control::noise_budget::{AGREEMENT_LEVEL, AGREEMENT_SHARE, Agreement};
 use serde::Serialize;
 
-use crate::output::{npz, write_atomic};
+use crate::output::{npz, write_atomic, write_json};
 
 /// Writes `loops.npz`: `frequency` [Hz] and `omega` [rad/s] (F,),
 /// `L`, `S`, `T` (loops, F) complex, `loop_names` (loops,).
@@ -213,11 +213,7 @@ pub struct BudgetFile<'a> {
 /// Writes `budget.json`: per residual, each source's share over the band
 /// and the run's agreement with the budget.
 pub fn write_budget_json(path: &Path, report: &BudgetReport) -> io::Result<()> {
-    let file = budget_document(report);
-    write_atomic(path, |out| {
-        serde_json::to_writer_pretty(&mut *out, &file).map_err(io::Error::other)?;
-        writeln!(out)
-    })
+    write_json(path, &budget_document(report))
 }
 
 /// What `budget.json` holds of `report`.

@@ -17,7 +17,7 @@ use dfacs_io::closed_loop::{
 use dfacs_io::controller_file;
 use dfacs_io::frequency_domain::{write_budget_json, write_budget_npz, write_loops};
 use dfacs_io::loop_spec::Judged;
-use dfacs_io::output::{FileNote, RunFolder, Status, Table, Work, model_hash};
+use dfacs_io::output::{FileNote, RunFolder, Status, Table, Work, model_hash, write_json};
 use dfacs_io::plots;
 use dfacs_io::scenario::{FlownLoop, Resolved};
 use serde::Serialize;
@@ -271,13 +271,4 @@ fn write_budget_files(
         plots::budget::write_plot(dir, report, &judged.requirement, &judged_rows, plot_spec)?;
     }
     Ok(())
-}
-
-/// Writes `value` as pretty JSON and a newline, atomically.
-fn write_json(path: &Path, value: &impl Serialize) -> std::io::Result<()> {
-    use std::io::Write as _;
-    dfacs_io::output::write_atomic(path, |out| {
-        serde_json::to_writer_pretty(&mut *out, value)?;
-        out.write_all(b"\n")
-    })
 }

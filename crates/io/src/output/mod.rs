@@ -24,7 +24,7 @@ use std::path::{Path, PathBuf};
 
 use dfacs_core::error::Echo;
 use dfacs_core::{Classified, Kind};
-pub use record::{FileNote, ModelHash, RunRecord, Status, Work, model_hash, run_warnings};
+pub use record::{FileNote, ModelHash, Status, Work, model_hash, run_warnings};
 pub use table::{Table, columns};
 
 /// The marker of a run folder whose files are not all written.
@@ -50,6 +50,15 @@ pub fn write_atomic(
         // The partial file is useless; its absence is the clearer state.
         let _ = fs::remove_file(&partial);
         io::Error::new(e.kind(), format!("{}: {e}", path.display()))
+    })
+}
+
+/// Writes `value` as pretty JSON and a newline, atomically
+/// ([`write_atomic`]): every JSON record of the folders.
+pub fn write_json(path: &Path, value: &impl serde::Serialize) -> io::Result<()> {
+    write_atomic(path, |out| {
+        serde_json::to_writer_pretty(&mut *out, value).map_err(io::Error::other)?;
+        writeln!(out)
     })
 }
 

@@ -1,9 +1,7 @@
-//! `run.json`: the scenario as resolved, the program version and the hash
-//! of the generated model, the run's statistics and warnings, and what each
+//! The parts of `run.json` (written by `dfacs-run`): the hash of the
+//! generated model, how the run ended, its work and warnings, and what each
 //! file holds.
 
-use std::io::{self, Write};
-use std::path::Path;
 use std::time::Duration;
 
 use serde::Serialize;
@@ -11,7 +9,6 @@ use serde::Serialize;
 use dfacs_core::simulate::{History, Outcome, RunError, gap_exits};
 use dfacs_core::{Classified, Kind};
 
-use super::write_atomic;
 use crate::AXES;
 use crate::scenario::Resolved;
 
@@ -118,37 +115,6 @@ pub fn run_warnings(resolved: &Resolved, history: &History) -> Vec<String> {
         ));
     }
     warnings
-}
-
-/// Everything `run.json` holds.
-#[derive(Serialize)]
-pub struct RunRecord<'a> {
-    pub program: &'static str,
-    pub version: &'static str,
-    pub model: ModelHash,
-    /// The scenario file, or "embedded default".
-    pub origin: &'a str,
-    pub status: Status,
-    pub scenario: &'a Resolved,
-    pub work: Work,
-    pub warnings: &'a [String],
-    /// Each file of the folder and what it holds (none for a run kept in
-    /// memory).
-    #[serde(skip_serializing_if = "Vec::is_empty")]
-    pub files: Vec<FileNote>,
-    /// Names and units of the history's columns (CSV header; `t` and the
-    /// columns of `x` in the `.npz`).
-    pub columns: Vec<String>,
-}
-
-impl RunRecord<'_> {
-    /// Writes the record as pretty JSON.
-    pub fn write(&self, path: &Path) -> io::Result<()> {
-        write_atomic(path, |out| {
-            serde_json::to_writer_pretty(&mut *out, self)?;
-            out.write_all(b"\n")
-        })
-    }
 }
 
 #[cfg(test)]
