@@ -11,7 +11,7 @@ target/.../tmp/model-bench.json is kept as target/tmp/versus-c/BUILD-I.json.
 Prints, per function and build, the median over the runs of each run's
 median ns per call and of its ratios (each a median over the run's rounds of
 a ratio within one round): generated Rust / CasADi C and central differences
-/ generated Rust, with the runs' range; the README's table. Then every
+/ generated Rust, with the runs' range; docs/benchmarks.md's table. Then every
 implementation's median over the runs, in ns per call and against CasADi's
 C. CARGO_ARGS go to both `cargo bench` calls (e.g. `--features
 dfacs-generated/std`).

@@ -2,8 +2,8 @@
 //! `dfacs_ss.m` it writes beside it: the `ss` has the signal names of the
 //! states, inputs and outputs, the input groups, the program and model
 //! provenance, and the poles of the linear model (paired with
-//! `linear.json`'s eigenvalues; tests/documentation.rs runs the README's
-//! example). Needs `octave` and `octave-control`
+//! `linear.json`'s eigenvalues; tests/documentation.rs runs the example
+//! of docs/linear-models.md). Needs `octave` and `octave-control`
 //! (Debian); under `CI=true` a missing Octave fails the test.
 
 mod common;

@@ -305,20 +305,13 @@ fn a_missing_file_is_bad_input() {
 }
 
 #[test]
-fn the_readme_scenario_example_is_valid() {
-    let readme = include_str!("../README.md");
-    let section = readme
-        .split("### Scenario files")
-        .nth(1)
-        .expect("the README has a scenario section");
-    let example = section
-        .split("```toml\n")
-        .nth(1)
-        .and_then(|s| s.split("```").next())
-        .expect("a TOML example");
+fn the_annotated_scenario_example_is_valid() {
+    // docs/scenario.md shows this file (tests/documentation.rs checks it is
+    // its text and flies it).
+    let example = include_str!("../examples/scenario.toml");
     let Resolution {
         resolved, inputs, ..
-    } = resolution(example, "README.md");
+    } = resolution(example, "examples/scenario.toml");
     assert_eq!(resolved.disturbances.len(), 2);
     assert_eq!(State::from_flat(&inputs.x0).tm[0].r_m[0], 1e-6);
 }

@@ -1,4 +1,4 @@
-/* f at the Taiji default's operating point, from C (the README's example). */
+/* f at the Taiji default's operating point, from C (the example of docs/interfaces.md). */
 #include <stdio.h>
 #include "dfacs.h"
 
