@@ -1,4 +1,5 @@
-//! Every fenced code block of README.md and docs/*.md carries a marker on
+//! Every fenced code block of README.md, CHANGELOG.md and docs/ (every `.md`
+//! in it and its subfolders) carries a marker on
 //! the line before its fence, an HTML comment that GitHub does not render,
 //! and runs as it says:
 //!
@@ -20,8 +21,10 @@
 //! - `scenario`: a TOML block is a scenario, flown by `run`
 //!   (`dfacs simulate`) and checked by `check` (`dfacs scenario --check`);
 //!   any other TOML block is parsed as TOML.
-//! - ``excerpt of `FILE` ``: the block is FILE's text verbatim (FILE is
-//!   compiled and run by its own test), the check of a C fragment.
+//! - ``excerpt of `FILE` ``: the block's lines are consecutive lines of
+//!   FILE, as written (FILE is compiled or run by its own test): the check
+//!   of a C fragment, and of an example a test runs from its own file
+//!   (`examples/scenario.toml`), whatever the block's language.
 //! - ``values of `FILE` ``: every number of the block is one that FILE
 //!   writes (the same double), the check of a table of numbers.
 //!
@@ -38,8 +41,12 @@
 //! without a second cargo waiting for this build's lock. Any other cargo
 //! command goes to cargo itself.
 //!
+//! Every relative link of those documents, `[text](path)` and
+//! `[text](path#anchor)`, points at a file of the repository and, for an
+//! anchor, at a heading of the markdown file it names (GitHub's anchors).
+//!
 //! The examples are written in the default layout (the `dfacs rhs` state
-//! vector of the README): tests/model_change.py's reordered layout skips
+//! vector of docs/command-line.md): tests/model_change.py's reordered layout skips
 //! the `docs_run_` tests.
 
 use std::fmt::Write as _;
@@ -80,17 +87,50 @@ struct Block {
     clauses: Vec<Clause>,
 }
 
-/// The markdown files whose blocks are checked.
+/// The markdown files whose blocks and links are checked: README.md,
+/// CHANGELOG.md and every `.md` under docs/.
 fn documents() -> Vec<PathBuf> {
     let root = Path::new(ROOT);
-    let mut docs: Vec<PathBuf> = std::fs::read_dir(root.join("docs"))
-        .expect("docs/")
-        .map(|e| e.expect("a docs/ entry").path())
-        .filter(|p| p.extension().is_some_and(|e| e == "md"))
-        .collect();
-    docs.sort();
-    docs.insert(0, root.join("README.md"));
+    let mut docs = vec![root.join("README.md"), root.join("CHANGELOG.md")];
+    let mut folders = vec![root.join("docs")];
+    let mut found = Vec::new();
+    while let Some(folder) = folders.pop() {
+        for entry in std::fs::read_dir(&folder).expect("a docs/ folder") {
+            let path = entry.expect("a docs/ entry").path();
+            if path.is_dir() {
+                folders.push(path);
+            } else if path.extension().is_some_and(|e| e == "md") {
+                found.push(path);
+            }
+        }
+    }
+    found.sort();
+    docs.extend(found);
     docs
+}
+
+/// `doc`'s path from the repository's root, as messages name it.
+fn name_of(doc: &Path) -> String {
+    doc.strip_prefix(ROOT)
+        .unwrap_or(doc)
+        .display()
+        .to_string()
+        .trim_start_matches('/')
+        .to_owned()
+}
+
+/// The lines of `text` outside its fenced blocks, with their numbers from 1.
+fn prose(text: &str) -> Vec<(usize, &str)> {
+    let mut inside = false;
+    let mut lines = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        if line.starts_with("```") {
+            inside = !inside;
+        } else if !inside {
+            lines.push((i + 1, line));
+        }
+    }
+    lines
 }
 
 /// `s` without its leading backtick-quoted text, and that text.
@@ -195,13 +235,7 @@ fn marker(line: &str) -> Result<(Kind, Vec<Clause>), String> {
 fn blocks() -> (Vec<Block>, Vec<String>) {
     let (mut blocks, mut errors) = (Vec::new(), Vec::new());
     for doc in documents() {
-        let name = doc
-            .strip_prefix(ROOT)
-            .unwrap_or(&doc)
-            .display()
-            .to_string()
-            .trim_start_matches('/')
-            .to_owned();
+        let name = name_of(&doc);
         let text = std::fs::read_to_string(&doc).expect("a document");
         let lines: Vec<&str> = text.lines().collect();
         let mut i = 0;
@@ -372,6 +406,15 @@ fn failure(out: &Output) -> Option<String> {
 /// The block's text with its reductions, the copy's files edited, and its
 /// `after` commands run; the block's text to run.
 fn prepare(block: &Block, ws: &Workspace) -> Result<String, String> {
+    for c in &block.clauses {
+        if let Clause::ExcerptOf(file) = c {
+            let whole = std::fs::read_to_string(Path::new(ROOT).join(file))
+                .map_err(|e| format!("{file}: {e}"))?;
+            if !excerpt(&block.text, &whole) {
+                return Err(format!("the block is not in {file} as written"));
+            }
+        }
+    }
     let mut text = block.text.clone();
     for c in &block.clauses {
         match c {
@@ -624,24 +667,116 @@ fn docs_text_blocks_hold_the_values_of_their_source() {
 
 #[test]
 fn docs_c_fragments_are_excerpts_of_compiled_files() {
-    each("c", |block, text, _| {
-        let files: Vec<&String> = block
+    // `prepare` has checked the excerpt against its file.
+    each("c", |block, _, _| {
+        if block
             .clauses
             .iter()
-            .filter_map(|c| match c {
-                Clause::ExcerptOf(f) => Some(f),
-                _ => None,
-            })
-            .collect();
-        let [file] = files[..] else {
-            return Err("a C block names the file it is an excerpt of".to_owned());
-        };
-        let whole = std::fs::read_to_string(Path::new(ROOT).join(file))
-            .map_err(|e| format!("{file}: {e}"))?;
-        if excerpt(text, &whole) {
+            .any(|c| matches!(c, Clause::ExcerptOf(_)))
+        {
             Ok(())
         } else {
-            Err(format!("the block is not in {file} as written"))
+            Err("a C block names the file it is an excerpt of".to_owned())
         }
     });
+}
+
+/// GitHub's anchor of a heading's text: lower case, every character but
+/// letters, digits, `-`, `_` and spaces dropped, spaces made `-`.
+fn anchor(heading: &str) -> String {
+    heading
+        .trim()
+        .to_lowercase()
+        .chars()
+        .filter(|c| c.is_alphanumeric() || matches!(c, '-' | '_' | ' '))
+        .map(|c| if c == ' ' { '-' } else { c })
+        .collect()
+}
+
+/// The anchors of a markdown text's headings; a repeated one takes `-1`,
+/// `-2`, ... as on GitHub.
+fn anchors(text: &str) -> Vec<String> {
+    let mut found = Vec::new();
+    let mut seen = std::collections::HashMap::<String, usize>::new();
+    for (_, line) in prose(text) {
+        let hashes = line.chars().take_while(|&c| c == '#').count();
+        let Some(heading) = line[hashes..].strip_prefix(' ') else {
+            continue;
+        };
+        if !(1..=6).contains(&hashes) {
+            continue;
+        }
+        let base = anchor(heading);
+        let times = seen.entry(base.clone()).or_insert(0);
+        found.push(if *times == 0 {
+            base
+        } else {
+            format!("{base}-{times}")
+        });
+        *times += 1;
+    }
+    found
+}
+
+#[test]
+fn anchors_are_githubs() {
+    assert_eq!(
+        anchors(
+            "# Guarantees, and the command that checks each\n## `dfacs rhs`: one call\n## Notes\n## Notes\n```\n# not a heading\n```\n"
+        ),
+        [
+            "guarantees-and-the-command-that-checks-each",
+            "dfacs-rhs-one-call",
+            "notes",
+            "notes-1"
+        ]
+    );
+}
+
+/// The targets of the inline links `[text](target)` of a line.
+fn links(line: &str) -> Vec<&str> {
+    let mut targets = Vec::new();
+    let mut rest = line;
+    while let Some(at) = rest.find("](") {
+        let after = &rest[at + 2..];
+        let Some(end) = after.find(')') else { break };
+        targets.push(&after[..end]);
+        rest = &after[end..];
+    }
+    targets
+}
+
+#[test]
+fn docs_links_resolve() {
+    let mut broken = Vec::new();
+    for doc in documents() {
+        let text = std::fs::read_to_string(&doc).expect("a document");
+        let folder = doc.parent().expect("a document's folder");
+        for (number, line) in prose(&text) {
+            for target in links(line) {
+                if target.contains("://") || target.starts_with("mailto:") {
+                    continue;
+                }
+                let (path, fragment) = target.split_once('#').unwrap_or((target, ""));
+                let file = if path.is_empty() {
+                    doc.clone()
+                } else {
+                    folder.join(path)
+                };
+                let place = format!("{}:{number}: `{target}`", name_of(&doc));
+                if !file.exists() {
+                    broken.push(format!("{place}: no file {}", file.display()));
+                    continue;
+                }
+                if fragment.is_empty() {
+                    continue;
+                }
+                let heads = std::fs::read_to_string(&file).map(|t| anchors(&t));
+                if !heads.is_ok_and(|h| h.iter().any(|a| a == fragment)) {
+                    broken.push(format!("{place}: no heading #{fragment}"));
+                }
+            }
+        }
+    }
+    assert!(broken.is_empty(), "{}", broken.join("\n"));
 }
