@@ -39,6 +39,7 @@ pub fn named(blocks: &'static [Block], name: &str) -> Result<&'static Block, Unk
 /// A block name that the layout does not have.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct UnknownBlock {
+    /// The name asked for, as given.
     pub name: String,
     /// The names it could have been, in layout order.
     pub expected: Vec<&'static str>,

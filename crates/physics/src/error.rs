@@ -15,6 +15,7 @@ pub enum Kind {
 
 /// An error that says which [`Kind`] it is.
 pub trait Classified {
+    /// Which kind of failure this error is.
     fn kind(&self) -> Kind;
 }
 

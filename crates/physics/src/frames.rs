@@ -47,6 +47,7 @@ pub struct Formation<T: Real> {
 }
 
 impl<T: Real> Formation<T> {
+    /// FRF at time `t` since the epoch \[s\], for the parameters `p`.
     pub fn at(t: T, p: &Params<f64>) -> Self {
         let n = mean_motion::<T>(p);
         let t_cl = plane::<T>() * r3(T::from_f64(p.psi_0) + n * t);
@@ -66,6 +67,7 @@ impl<T: Real> Formation<T> {
 /// The formation at time t seen from IRF (the absolute path, section 7).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Inertial<T: Real> {
+    /// FRF at the same time, in FRF components.
     pub formation: Formation<T>,
     /// `T_L^I = R3(theta_L0 + n t)`.
     pub t_li: Matrix3<T>,
@@ -73,13 +75,14 @@ pub struct Inertial<T: Real> {
     pub t_ci: Matrix3<T>,
     /// `q_CI = q3(theta_L0 + n t) (x) q_P (x) q3(psi_0 + n t)`.
     pub q_ci: Vector4<T>,
-    /// The virtual centre's position `T_L^I (a, 0, 0)` and velocity
-    /// `T_L^I (0, n a, 0)` in IRF.
+    /// The virtual centre's position `T_L^I (a, 0, 0)` in IRF \[m\].
     pub r_o: Vector3<T>,
+    /// The virtual centre's velocity `T_L^I (0, n a, 0)` in IRF [m/s].
     pub v_o: Vector3<T>,
 }
 
 impl<T: Real> Inertial<T> {
+    /// The formation seen from IRF at time `t` since the epoch \[s\].
     pub fn at(t: T, p: &Params<f64>) -> Self {
         let formation = Formation::at(t, p);
         let n = formation.n;

@@ -29,13 +29,16 @@ use crate::state::{Disturbance, NU, NW, NX, State, quaternion, vector};
 
 /// The inputs at time t as seen from the relative state: (u, w).
 pub trait Inputs {
+    /// (u, w) at time `t` \[s\] and relative state `x`.
     fn at(&mut self, t: f64, x: &[f64; NX]) -> ([f64; NU], [f64; NW]);
 }
 
 /// Inputs that do not change.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ConstantInputs {
+    /// The control input, in the layout of u.
     pub u: [f64; NU],
+    /// The disturbance input, in the layout of w.
     pub w: [f64; NW],
 }
 
@@ -108,8 +111,11 @@ pub enum Feature {
     Offset(Range<usize>),
     /// The small-angle attitude error `2 vec(q_ref* (x) q)` of the
     /// quaternion at `x[at..at + 4]` from the reference's, taken on the
-    /// short way round (`q0 >= 0`) [rad].
-    Attitude { at: usize },
+    /// short way round (`q0 >= 0`) \[rad\].
+    Attitude {
+        /// Index in x of the quaternion's scalar part `q0`.
+        at: usize,
+    },
 }
 
 impl Feature {
@@ -228,7 +234,7 @@ impl<L: ControlLaw> ZeroOrderHold<L> {
         &self.held
     }
 
-    /// The sample period [s].
+    /// The sample period \[s\].
     pub fn period(&self) -> f64 {
         self.period
     }
@@ -242,7 +248,7 @@ impl<L: ControlLaw> ZeroOrderHold<L> {
 /// Solar radiation pressure at 1 AU, `P = Phi / c` with the solar constant
 /// Phi = 1361 W/m^2 [N/m^2] (docs/parameters.md).
 pub const SOLAR_PRESSURE_1AU: f64 = 4.54e-6;
-/// The astronomical unit (IAU 2012) [m], the distance of [`SOLAR_PRESSURE_1AU`].
+/// The astronomical unit (IAU 2012) \[m\], the distance of [`SOLAR_PRESSURE_1AU`].
 pub const ASTRONOMICAL_UNIT: f64 = 1.495978707e11;
 
 /// A flat panel that faces the Sun (normal incidence), the spacecraft's
@@ -252,9 +258,9 @@ pub const ASTRONOMICAL_UNIT: f64 = 1.495978707e11;
 pub struct SolarRadiationPressure {
     /// Panel area [m^2].
     pub area: f64,
-    /// Specular reflectivity, 0 (black) to 1 (mirror) [1].
+    /// Specular reflectivity, 0 (black) to 1 (mirror) \[1\].
     pub reflectivity: f64,
-    /// Centre of pressure from the spacecraft centre of mass, SRF [m]; the
+    /// Centre of pressure from the spacecraft centre of mass, SRF \[m\]; the
     /// torque is `r_cp x F`.
     pub centre_of_pressure: [f64; 3],
 }

@@ -121,8 +121,11 @@ fn residual_acceleration<T: Real>(
 /// d(residual)/dx, d/du and d/dw of the residual acceleration.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ResidualJacobians {
+    /// d(residual)/dx [m/s^2 per state unit].
     pub x: SMatrix<f64, RESIDUALS, NX>,
+    /// d(residual)/du [m/s^2 per input unit].
     pub u: SMatrix<f64, RESIDUALS, NU>,
+    /// d(residual)/dw [m/s^2 per disturbance unit].
     pub w: SMatrix<f64, RESIDUALS, NW>,
 }
 

@@ -8,8 +8,9 @@
 //!   per piece;
 //! - [`params`], [`state`]: the generated layout's typed views with the
 //!   rules, helpers and the nominal state of docs/model.md sections 4 and 8;
-//! - [`forces`], [`reference`], [`jacobian`]: the force model of section 5
-//!   and the independent reference of section 6 with exact Jacobians;
+//! - [`forces`], [`reference`](mod@reference), [`jacobian`]: the force
+//!   model of section 5 and the independent reference of section 6 with
+//!   exact Jacobians;
 //! - [`absolute`]: the inertial arbiter of section 7;
 //! - [`coverage`]: which layout blocks the reference and the arbiter
 //!   implement, so that a term added in derive/ alone is refused by name;
@@ -19,6 +20,8 @@
 //! This crate depends on the generated layout (`dfacs-layout`) and never on
 //! the generated model functions: Cargo keeps the reference and the arbiter
 //! independent of what they check. It never prints and never exits.
+
+#![warn(missing_docs)]
 
 pub mod absolute;
 pub mod blocks;

@@ -22,18 +22,36 @@ pub const SYMMETRY_TOLERANCE: f64 = 1e-12;
 #[derive(Clone, Debug, PartialEq)]
 pub enum ParamError {
     /// A value is NaN or infinite.
-    NotFinite { field: String },
+    NotFinite {
+        /// The block's path.
+        field: String,
+    },
     /// A value that must be positive is not.
-    NotPositive { field: String, value: f64 },
+    NotPositive {
+        /// The block's path.
+        field: String,
+        /// The value refused, in the block's unit.
+        value: f64,
+    },
     /// A value that must be at least zero is not.
-    Negative { field: String, value: f64 },
+    Negative {
+        /// The block's path.
+        field: String,
+        /// The value refused, in the block's unit.
+        value: f64,
+    },
     /// An inertia matrix is not symmetric.
     NotSymmetric {
+        /// The block's path.
         field: String,
+        /// `max |J - J^T|` relative to `max |J|`.
         relative_asymmetry: f64,
     },
     /// An inertia matrix is not positive definite.
-    NotPositiveDefinite { field: String },
+    NotPositiveDefinite {
+        /// The block's path.
+        field: String,
+    },
 }
 
 impl fmt::Display for ParamError {

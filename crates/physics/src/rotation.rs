@@ -75,7 +75,7 @@ pub fn small_angles<T: Real>(q: &Vector4<T>) -> Vector3<T> {
 
 /// The attitude error `2 vec(q_ref* (x) q/|q|)` of `q` from `q_ref` in the
 /// body frame of `q_ref`, taken the short way round (`q` and `-q` are one
-/// attitude) [rad].
+/// attitude) \[rad\].
 pub fn attitude_error<T: Real>(q_ref: &Vector4<T>, q: &Vector4<T>) -> Vector3<T> {
     let mut error = mul(&conjugate(q_ref), q);
     if error[0] < T::zero() {

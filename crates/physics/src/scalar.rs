@@ -37,8 +37,11 @@ pub trait Real:
     fn ratio(n: i64, d: i64) -> Self;
     /// A decimal literal rounded to this type; `None` if it is not one.
     fn from_decimal(s: &str) -> Option<Self>;
+    /// The square root, NaN below zero.
     fn sqrt(self) -> Self;
+    /// The sine of an angle \[rad\].
     fn sin(self) -> Self;
+    /// The cosine of an angle \[rad\].
     fn cos(self) -> Self;
     /// `(sin, cos)`; types with a shared argument reduction override it.
     fn sin_cos(self) -> (Self, Self) {

@@ -22,7 +22,9 @@ use crate::state::{Control, Disturbance, NX, State, normalize_quaternions, quate
 /// path. Everything geometric (positions from the Sun, frames, gravity,
 /// the Newton-Euler equations) is in `T`.
 pub struct AbsolutePath<'a, I: Inputs> {
+    /// The model parameters, in f64 as the scenario gives them.
     pub params: &'a Params<f64>,
+    /// Where (u, w) come from at each evaluation.
     pub inputs: I,
 }
 

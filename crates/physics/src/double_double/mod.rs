@@ -53,10 +53,15 @@ pub struct DoubleDouble {
 }
 
 impl DoubleDouble {
+    /// 0, exactly.
     pub const ZERO: Self = Self::from_f64(0.0);
+    /// 1, exactly.
     pub const ONE: Self = Self::from_f64(1.0);
+    /// Not a number (`hi` is f64's NaN).
     pub const NAN: Self = Self::from_f64(f64::NAN);
+    /// Positive infinity.
     pub const INFINITY: Self = Self::from_f64(f64::INFINITY);
+    /// Negative infinity.
     pub const NEG_INFINITY: Self = Self::from_f64(f64::NEG_INFINITY);
     /// pi, correctly rounded to a double-double (the pair nearest to pi).
     pub const PI: Self = trig::PI;
@@ -113,12 +118,14 @@ impl DoubleDouble {
         self.lo
     }
 
+    /// True unless the value is infinite or NaN.
     #[inline]
     #[must_use]
     pub const fn is_finite(self) -> bool {
         self.hi.is_finite()
     }
 
+    /// True for NaN.
     #[inline]
     #[must_use]
     pub const fn is_nan(self) -> bool {
