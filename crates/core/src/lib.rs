@@ -15,8 +15,10 @@
 //! - [`validation`]: the paper's two-path validation, as numbers;
 //! - the physics, re-exported from `dfacs-physics`: [`params`], [`state`],
 //!   [`blocks`], [`rotation`], [`frames`], [`gravity`], [`forces`],
-//!   [`reference`], [`jacobian`], [`absolute`], [`double_double`],
-//!   [`inputs`], [`integrate`], [`scalar`].
+//!   [`reference`](mod@reference), [`jacobian`], [`absolute`],
+//!   [`double_double`], [`inputs`], [`integrate`], [`scalar`].
+
+#![warn(missing_docs)]
 
 pub mod model;
 pub mod noise;

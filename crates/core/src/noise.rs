@@ -23,7 +23,7 @@ pub struct HeldWhiteNoise {
 
 impl HeldWhiteNoise {
     /// Noise of one-sided ASD `asd_u` (units of u per sqrt(Hz)) and `asd_w`
-    /// per entry, held over `period` [s]; the same seed gives the same
+    /// per entry, held over `period` \[s\]; the same seed gives the same
     /// sequence on every machine (ChaCha8).
     pub fn new(seed: u64, period: f64, asd_u: &[f64; NU], asd_w: &[f64; NW]) -> Self {
         let scale = 1.0 / (2.0 * period).sqrt();

@@ -25,10 +25,13 @@ pub enum InputVector {
 /// A NaN or infinite input entry met at a finite state.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct InputFault {
+    /// Time of the evaluation that met it \[s\].
     pub t: f64,
+    /// Which input vector the entry is in.
     pub vector: InputVector,
     /// The entry's index in its vector.
     pub entry: usize,
+    /// The entry's value there (NaN or infinite).
     pub value: f64,
 }
 
@@ -54,12 +57,14 @@ pub const QUATERNION_NORM_TOLERANCE: f64 = 4.0 * f64::EPSILON;
 pub struct Plant<'a, I: Inputs> {
     /// The parameters, flattened once.
     p: [f64; NP],
+    /// Where (u, w) come from at each evaluation of f.
     pub inputs: I,
     stop: Option<&'a AtomicBool>,
     fault: Option<InputFault>,
 }
 
 impl<'a, I: Inputs> Plant<'a, I> {
+    /// The plant of parameters `params` driven by `inputs`, with no stop flag.
     pub fn new(params: &Params<f64>, inputs: I) -> Self {
         Plant {
             p: params.to_flat(),

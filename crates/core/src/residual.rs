@@ -21,13 +21,13 @@ use crate::simulate::Sample;
 /// The samples of one run.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct ResidualLog {
-    /// Sample instants [s].
+    /// Sample instants \[s\].
     pub t: Vec<f64>,
     /// `F_M / m_M` per test mass and ORF axis [m/s^2].
     pub total: [[Vec<f64>; 3]; ASSEMBLIES],
     /// `(F_E + F_C) / m_M` per test mass and ORF axis [m/s^2].
     pub coupling: [[Vec<f64>; 3]; ASSEMBLIES],
-    /// Largest |r_M| per ORF axis over the samples, per test mass [m].
+    /// Largest |r_M| per ORF axis over the samples, per test mass \[m\].
     pub max_offset: [[f64; 3]; ASSEMBLIES],
 }
 

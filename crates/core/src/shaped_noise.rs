@@ -30,7 +30,7 @@ pub const MAX_POINTS: usize = 1000;
 /// The most first-order sections a fit may need (bounds memory and time
 /// for tables with near-vertical steps).
 pub const MAX_SECTIONS: usize = 2000;
-/// How far [decades] the Bode asymptote may stray from the table's curve.
+/// How far \[decades\] the Bode asymptote may stray from the table's curve.
 pub const TOLERANCE_DECADES: f64 = 0.05;
 /// The fit's step along the warped axis [decades]: an overshoot past the
 /// tolerance is at most a slope difference times this.
@@ -42,21 +42,44 @@ pub enum ShapingError {
     /// No points.
     Empty,
     /// More than [`MAX_POINTS`] points.
-    TooManyPoints { points: usize },
+    TooManyPoints {
+        /// How many points the table has.
+        points: usize,
+    },
     /// A frequency that is not positive and finite.
-    Frequency { point: usize, value: f64 },
+    Frequency {
+        /// The point's index in the table, from 0.
+        point: usize,
+        /// Its frequency \[Hz\].
+        value: f64,
+    },
     /// A frequency not above the previous point's.
     NotIncreasing {
+        /// The point's index in the table, from 0.
         point: usize,
+        /// Its frequency \[Hz\].
         value: f64,
+        /// The previous point's frequency \[Hz\].
         previous: f64,
     },
     /// An ASD that is not positive and finite.
-    Asd { point: usize, value: f64 },
+    Asd {
+        /// The point's index in the table, from 0.
+        point: usize,
+        /// Its ASD, in the table's unit per sqrt(Hz).
+        value: f64,
+    },
     /// A sample rate that is not positive and finite.
     Rate(f64),
     /// A point at or above the Nyquist frequency `rate / 2`.
-    AboveNyquist { point: usize, value: f64, rate: f64 },
+    AboveNyquist {
+        /// The point's index in the table, from 0.
+        point: usize,
+        /// Its frequency \[Hz\].
+        value: f64,
+        /// The sample rate \[Hz\].
+        rate: f64,
+    },
     /// The fit needs more than [`MAX_SECTIONS`] sections.
     TooManySections,
 }
@@ -122,7 +145,7 @@ impl fmt::Display for ShapingError {
 
 impl std::error::Error for ShapingError {}
 
-/// A validated table of (frequency [Hz], ASD [unit/sqrt(Hz)]) points:
+/// A validated table of (frequency \[Hz\], ASD [unit/sqrt(Hz)]) points:
 /// frequencies positive, finite and strictly increasing, ASDs positive and
 /// finite, 1 to [`MAX_POINTS`] points.
 #[derive(Clone, Debug, PartialEq)]
@@ -172,7 +195,7 @@ impl AsdTable {
         self.log_points.len() == 1
     }
 
-    /// The ASD at `f` [Hz]: linear in log-log between points, flat beyond
+    /// The ASD at `f` \[Hz\]: linear in log-log between points, flat beyond
     /// the first and the last (and at the first for `f <= 0` or NaN).
     pub fn asd(&self, f: f64) -> f64 {
         if f > 0.0 {
@@ -413,7 +436,7 @@ pub struct ShapedNoise {
 }
 
 impl ShapedNoise {
-    /// Noise following `table` at `rate` [Hz], every point below `rate / 2`;
+    /// Noise following `table` at `rate` \[Hz\], every point below `rate / 2`;
     /// the same seed gives the same sequence on every machine (ChaCha8).
     pub fn new(table: &AsdTable, rate: f64, seed: u64) -> Result<Self, ShapingError> {
         if !(rate > 0.0 && rate.is_finite()) {
@@ -461,7 +484,7 @@ impl ShapedNoise {
         self.sections.len()
     }
 
-    /// The filter's ASD at `f` [Hz], which the realisation has exactly:
+    /// The filter's ASD at `f` \[Hz\], which the realisation has exactly:
     /// `gain |H(e^{i 2 pi f / fs})|` from the sections' own coefficients.
     pub fn response(&self, f: f64) -> f64 {
         let half_theta = std::f64::consts::PI * f / self.rate;

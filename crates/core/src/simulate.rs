@@ -26,12 +26,17 @@ use crate::plant::{InputFault, InputVector, Plant};
 /// How the state is integrated.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Integrator {
-    /// RK4, equal steps of at most `step` [s] between consecutive output
+    /// RK4, equal steps of at most `step` \[s\] between consecutive output
     /// and sample instants.
-    Rk4 { step: f64 },
+    Rk4 {
+        /// The largest step \[s\].
+        step: f64,
+    },
     /// An adaptive embedded pair.
     Adaptive {
+        /// Which pair: Dormand-Prince 5(4) or DOP853.
         method: Method,
+        /// Tolerances and step limits.
         settings: Box<Adaptive<NX>>,
     },
 }
@@ -59,6 +64,7 @@ impl ControlInput {
 /// Random inputs drawn at each control sample and held until the next:
 /// actuator noise added to u, external noise added to w.
 pub trait SampledNoise {
+    /// The next draw: (noise added to u, noise added to w).
     fn draw(&mut self) -> ([f64; NU], [f64; NW]);
 }
 
@@ -66,23 +72,33 @@ pub trait SampledNoise {
 /// it: the state at the instant, the held u (noise included) and w there,
 /// and the law's telemetry after it ([`ControlLaw::telemetry`]).
 pub struct Sample<'a> {
+    /// The sample instant \[s\].
     pub t: f64,
+    /// The relative state at the instant.
     pub x: &'a [f64; NX],
+    /// The control input held from the instant on, noise included.
     pub u: &'a [f64; NU],
+    /// The disturbance input at the instant, held noise included.
     pub w: &'a [f64; NW],
+    /// The law's telemetry after this sample.
     pub telemetry: &'a [f64],
 }
 
 /// One run to make.
 pub struct Simulation<'a> {
+    /// The model parameters.
     pub params: &'a Params<f64>,
+    /// The relative state at t = 0.
     pub x0: [f64; NX],
-    /// Simulated time from t = 0 [s].
+    /// Simulated time from t = 0 \[s\].
     pub span: f64,
-    /// Output rows at `k * output_interval` and at the span's end [s].
+    /// Output rows at `k * output_interval` and at the span's end \[s\].
     pub output_interval: f64,
+    /// How the state is integrated.
     pub integrator: Integrator,
+    /// Where u comes from.
     pub control: ControlInput,
+    /// The disturbance models, evaluated wherever f is.
     pub disturbances: &'a dyn DisturbanceModel,
     /// Noise held with the samples of a sampled control law.
     pub noise: Option<&'a mut dyn SampledNoise>,
@@ -96,7 +112,9 @@ pub struct Simulation<'a> {
 /// The state at the output times, and, where asked, the inputs there.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct History {
+    /// The output times \[s\].
     pub t: Vec<f64>,
+    /// The relative state at each output time.
     pub x: Vec<[f64; NX]>,
     /// u at each row as the plant sees it (held command and noise): the
     /// value applied from that time on, so a row at a control sample has
@@ -107,6 +125,7 @@ pub struct History {
     /// The sampled law's telemetry ([`ControlLaw::telemetry`]) at each
     /// row, `telemetry_width` values a row, as `u`.
     pub telemetry: Vec<f64>,
+    /// Telemetry values per row (0 unless inputs are recorded under a sampled law).
     pub telemetry_width: usize,
 }
 
@@ -152,12 +171,15 @@ pub enum RunError {
     /// An input entry was NaN or infinite in the last step, and the
     /// integrator then stopped with `then`.
     NonFiniteInput {
+        /// Time of the evaluation that met it \[s\].
         t: f64,
         /// The entry, `u.F_T_2` or `w.tau_D1`.
         entry: String,
+        /// The entry's value there (NaN or infinite).
         value: f64,
         /// What produced it: the control law or the disturbance models.
         source: &'static str,
+        /// How the integrator stopped after it.
         then: IntegrationError,
     },
 }
@@ -475,9 +497,9 @@ pub struct GapExit {
     pub tm: usize,
     /// 0, 1, 2 for x, y, z.
     pub axis: usize,
-    /// First output time beyond the gap [s].
+    /// First output time beyond the gap \[s\].
     pub t: f64,
-    /// The offset there [m].
+    /// The offset there \[m\].
     pub offset: f64,
 }
 

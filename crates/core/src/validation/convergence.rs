@@ -7,7 +7,7 @@ use dfacs_physics::double_double::DoubleDouble;
 use super::run::{CaseError, run_case};
 use super::scenario::{CASES, Case, CaseMethod};
 
-/// The swept steps [s], halving down to where the floor shows.
+/// The swept steps \[s\], halving down to where the floor shows.
 pub const STEPS: [f64; 7] = [80000.0, 40000.0, 20000.0, 10000.0, 5000.0, 2500.0, 1250.0];
 
 /// Points count as above the floor where they exceed it this many times.
@@ -17,9 +17,13 @@ const ABOVE_FLOOR: f64 = 10.0;
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct SweepPoint {
+    /// The RK4 step \[s\].
     pub step_s: f64,
+    /// Largest difference of the two paths' test-mass positions r_M \[m\].
     pub tm_position_difference_m: f64,
+    /// Largest difference of the two paths' test-mass velocities v_M [m/s].
     pub tm_velocity_difference_m_per_s: f64,
+    /// Largest difference of the two paths' spacecraft positions r_s \[m\].
     pub spacecraft_position_difference_m: f64,
 }
 
@@ -27,14 +31,18 @@ pub struct SweepPoint {
 #[derive(Clone, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Convergence {
+    /// One point per step of [`STEPS`], in that order.
     pub points: Vec<SweepPoint>,
     /// Least-squares slope of log(difference) over log(step), on the points
     /// more than ten times above the floor.
     pub tm_position_order: f64,
+    /// The same slope for the spacecraft position difference.
     pub spacecraft_position_order: f64,
-    /// The smallest TM position difference of the sweep [m].
+    /// The smallest TM position difference of the sweep \[m\].
     pub tm_position_floor_m: f64,
+    /// Largest |r_M| of any test mass over all steps (relative path) \[m\].
     pub largest_tm_offset_m: f64,
+    /// How many points the TM position fit used.
     pub points_fitted: usize,
 }
 

@@ -107,24 +107,30 @@ fn block_difference(block: &Block, a: &[f64], b: &[f64]) -> f64 {
 /// Wall time and work of one path.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PathCost {
+    /// Wall-clock time of the path's integration \[s\].
     pub wall_s: f64,
+    /// The integrator's work: evaluations of f, accepted and rejected steps.
     pub stats: Stats,
 }
 
 /// What one case measured.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CaseResult {
+    /// The case as run.
     pub case: Case,
-    /// Comparison times [s].
+    /// Comparison times \[s\].
     pub times: Vec<f64>,
     /// Per comparison time, the difference per state block, in
     /// [`blocks::X`] order (Euclidean norm in the block's unit; the
     /// rotation angle for attitudes).
     pub differences: Vec<[f64; NB]>,
-    /// Largest |r_M| and |v_M| of any test mass over the span (relative path).
+    /// Largest |r_M| of any test mass over the span (relative path) \[m\].
     pub largest_tm_offset: f64,
+    /// Largest |v_M| of any test mass over the span (relative path) [m/s].
     pub largest_tm_velocity: f64,
+    /// What the relative path (the generated model) cost.
     pub relative: PathCost,
+    /// What the absolute path (the inertial arbiter) cost.
     pub absolute: PathCost,
 }
 
@@ -144,7 +150,7 @@ impl CaseResult {
         self.max_where(|b| b.name == name || b.member.is_some_and(|m| m.key == name))
     }
 
-    /// The paper's figure: largest TM position difference [m].
+    /// The paper's figure: largest TM position difference \[m\].
     pub fn tm_position(&self) -> f64 {
         self.max_of("r_M")
     }

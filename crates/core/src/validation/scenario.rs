@@ -11,8 +11,11 @@ use nalgebra::Vector3;
 /// How a case integrates.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum CaseMethod {
-    /// Classic RK4 with this step [s], on both paths.
-    Rk4 { step: f64 },
+    /// Classic RK4 with this step \[s\], on both paths.
+    Rk4 {
+        /// The step \[s\].
+        step: f64,
+    },
     /// Dormand-Prince 5(4) on the relative path, with output every
     /// `OUTPUT_INTERVAL`; the absolute path is the DOP853 arbiter.
     DormandPrince,
@@ -21,20 +24,23 @@ pub enum CaseMethod {
 /// One row of the paper's table 1 with its table-2 figures.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Case {
+    /// The case's number in the paper's table 1, from 1.
     pub number: u8,
+    /// How both paths integrate it.
     pub integrator: CaseMethod,
-    /// Span [s].
+    /// Span \[s\].
     pub span: f64,
-    /// The paper's largest TM position [m] and velocity [m/s] differences.
+    /// The paper's largest TM position difference (table 2) \[m\].
     pub paper_position: f64,
+    /// The paper's largest TM velocity difference (table 2) [m/s].
     pub paper_velocity: f64,
 }
 
-/// One day [s].
+/// One day \[s\].
 pub const DAY: f64 = 86_400.0;
 /// 365.25 days.
 pub const YEAR: f64 = 31_557_600.0;
-/// Grid on which adaptive runs are compared [s].
+/// Grid on which adaptive runs are compared \[s\].
 pub const OUTPUT_INTERVAL: f64 = 1000.0;
 
 /// docs/model.md section 9.
