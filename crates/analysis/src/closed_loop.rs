@@ -27,20 +27,25 @@ pub struct AxisReport {
     pub test_mass: usize,
     /// 0, 1, 2 for x, y, z.
     pub axis: usize,
-    /// Plain Welch of the residual acceleration and of its coupling part.
+    /// Plain Welch of the residual acceleration [m/s^2/sqrt(Hz)].
     pub total: Spectrum,
+    /// Plain Welch of its coupling part, `(F_E + F_C) / m_M`
+    /// [m/s^2/sqrt(Hz)].
     pub coupling: Spectrum,
     /// The total averaged into log bins, as judged.
     pub binned: LogSpectrum,
+    /// The binned total against the requirement.
     pub verdict: AxisVerdict,
 }
 
 /// The run against its requirement.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ComplianceReport {
+    /// One report per judged (test mass, axis), in the order asked.
     pub axes: Vec<AxisReport>,
-    /// Welch segment length [samples].
+    /// Welch segment length \[samples\].
     pub segment: usize,
+    /// The family-wise false-fail level each axis was judged at.
     pub alpha: f64,
 }
 
@@ -63,7 +68,9 @@ impl ComplianceReport {
 /// Why no compliance was judged.
 #[derive(Clone, Debug, PartialEq)]
 pub enum AnalysisError {
+    /// A residual series gave no spectrum.
     Spectrum(SpectrumError),
+    /// A spectrum could not be binned or judged.
     Compliance(ComplianceError),
     /// A test mass the log has no series for.
     TestMass(usize),
@@ -89,7 +96,7 @@ pub fn segment_length(samples: usize) -> usize {
     1 << third.ilog2()
 }
 
-/// The spectra of `log` (sampled at `rate` [Hz]) on each (test mass,
+/// The spectra of `log` (sampled at `rate` \[Hz\]) on each (test mass,
 /// axis) of `judged` against `requirement`, by the rule of
 /// [`crate::compliance::assess`] at level `alpha`.
 pub fn analyse(
@@ -136,11 +143,15 @@ pub type LoopFigure<'a> = (f64, &'a str);
 #[derive(Clone, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Pole {
+    /// Real part of `z`.
     pub re: f64,
+    /// Imaginary part of `z`.
     pub im: f64,
+    /// `|z|`; the loop is stable when every pole's is below 1.
     pub modulus: f64,
-    /// `ln(z) / Ts` [1/s].
+    /// Real part of `ln(z) / Ts` [1/s].
     pub s_re: f64,
+    /// Imaginary part of `ln(z) / Ts` [rad/s].
     pub s_im: f64,
 }
 
@@ -165,6 +176,7 @@ fn pole(z: Complex<f64>, ts: f64) -> Pole {
 pub struct LoopFigures {
     /// Plant (with its delays) and controller together, by modulus.
     pub closed_loop_poles: Vec<Pole>,
+    /// The largest `|z|` of those poles (0 without poles).
     pub largest_modulus: f64,
     /// Loop at a time, broken at each controller output.
     pub margins: Vec<LoopMargins>,
@@ -212,6 +224,7 @@ impl LoopFigures {
 #[derive(Clone, Debug)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct DesignRecord<'a> {
+    /// The specification the design was made from.
     pub spec: &'a LqgSpec,
     /// The loop inputs, order of the gain's rows.
     pub inputs: Vec<String>,
@@ -230,6 +243,7 @@ pub struct DesignRecord<'a> {
 }
 
 impl<'a> DesignRecord<'a> {
+    /// The record of `design`, its loop on the design model included.
     pub fn new(design: &'a Design) -> Result<Self, LoopError> {
         let states = design
             .structure
@@ -253,10 +267,11 @@ impl<'a> DesignRecord<'a> {
 /// largest share of the gap.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Excursion {
-    /// Largest |r_M| per axis [m].
+    /// Largest |r_M| per axis \[m\].
     pub offset: [f64; 3],
-    /// The largest `offset / gap` and its axis (0, 1, 2 for x, y, z).
+    /// The largest `offset / gap` over the axes.
     pub share_of_gap: f64,
+    /// The axis of that share (0, 1, 2 for x, y, z).
     pub axis: usize,
 }
 
@@ -287,9 +302,10 @@ pub struct BudgetReport {
     /// Each source's PSD on a log grid from the run's lowest Welch
     /// frequency to its Nyquist frequency.
     pub budget: NoiseBudget,
-    /// Per residual: the run's log-binned estimate of its total, and the
-    /// budget averaged into the same bins (PSD).
+    /// Per residual: the run's log-binned estimate of its total.
     pub measured: Vec<LogSpectrum>,
+    /// Per residual: the budget's total averaged into the same bins (PSD)
+    /// [(m/s^2)^2/Hz].
     pub predicted: Vec<Vec<f64>>,
     /// Per residual, over `band`.
     pub agreement: Vec<Agreement>,
@@ -297,12 +313,12 @@ pub struct BudgetReport {
     /// the run, and in how many samples: a residual with any is outside
     /// the linear loop the budget is of.
     pub saturated: Vec<Vec<(String, f64)>>,
-    /// [Hz]
+    /// The band the agreement is judged over, (low, high) \[Hz\].
     pub band: (f64, f64),
 }
 
 /// The budget of `noise_loop` and the residuals of `log` (sampled at
-/// `rate` [Hz]) against it over `band` [Hz]; `saturated` holds the samples
+/// `rate` \[Hz\]) against it over `band` \[Hz\]; `saturated` holds the samples
 /// each of `commands` (the controller's outputs) was saturated in the run.
 pub fn budget_report(
     noise_loop: &NoiseLoop,

@@ -23,9 +23,17 @@ pub use binning::{LogBin, LogSpectrum, log_bin};
 pub enum ComplianceError {
     /// An input's `field` (`band`, `curve.level`, `curve.table[3]`,
     /// `alpha`, `spectrum.bins[2]`, ...) breaks `rule`.
-    Field { field: String, rule: String },
+    Field {
+        /// The input's path, as above.
+        field: String,
+        /// The rule it breaks, with the value given.
+        rule: String,
+    },
     /// No bin's centre lies in the band.
-    NoBinInBand { band: (f64, f64) },
+    NoBinInBand {
+        /// The requirement's band, (low, high) \[Hz\].
+        band: (f64, f64),
+    },
 }
 
 impl ComplianceError {
@@ -60,7 +68,14 @@ pub enum Curve {
     /// `level sqrt(1 + (f_low/f)^2) sqrt(1 + (f/f_high)^4)`, the LISA and
     /// Taiji test-mass acceleration-noise form; `f_low = 0` or
     /// `f_high = inf` drop a factor.
-    Shaped { level: f64, f_low: f64, f_high: f64 },
+    Shaped {
+        /// The floor's ASD [unit/sqrt(Hz)].
+        level: f64,
+        /// The corner below which the curve rises as `1/f` \[Hz\].
+        f_low: f64,
+        /// The corner above which the curve rises as `f^2` \[Hz\].
+        f_high: f64,
+    },
 }
 
 impl Curve {
@@ -75,7 +90,7 @@ impl Curve {
         })
     }
 
-    /// The requirement's ASD at `f` [Hz].
+    /// The requirement's ASD at `f` \[Hz\].
     pub fn asd(&self, f: f64) -> f64 {
         match self {
             Curve::Table(table) => table.asd(f),
@@ -119,10 +134,12 @@ impl Curve {
     }
 }
 
-/// A noise requirement: its curve over a band [Hz].
+/// A noise requirement: its curve over a band \[Hz\].
 #[derive(Clone, Debug, PartialEq)]
 pub struct Requirement {
+    /// The largest ASD allowed against frequency.
     pub curve: Curve,
+    /// The band judged, (low, high) \[Hz\].
     pub band: (f64, f64),
 }
 
@@ -157,15 +174,20 @@ impl Requirement {
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct BinVerdict {
+    /// The bin's centre \[Hz\].
     pub frequency: f64,
+    /// The bin's estimated ASD [unit/sqrt(Hz)].
     pub asd: f64,
+    /// The requirement's ASD at the centre [unit/sqrt(Hz)].
     pub requirement: f64,
     /// `asd / requirement`.
     pub ratio: f64,
+    /// Equivalent degrees of freedom `nu` of the bin's estimate.
     pub dof: f64,
     /// The ASD ratio above which the bin violates:
     /// `sqrt(chi2_inv(1 - alpha / n, nu) / nu)`.
     pub threshold_ratio: f64,
+    /// Whether `ratio` exceeds `threshold_ratio`.
     pub violates: bool,
 }
 
@@ -173,8 +195,11 @@ pub struct BinVerdict {
 #[derive(Clone, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct AxisVerdict {
+    /// The bins whose centres lie in the band, by frequency.
     pub bins: Vec<BinVerdict>,
+    /// The largest `asd / requirement` over those bins.
     pub worst_ratio: f64,
+    /// The centre of the bin with that ratio \[Hz\].
     pub worst_at_hz: f64,
     /// No bin violates.
     pub pass: bool,

@@ -7,6 +7,8 @@
 //! a closed-loop run ([`closed_loop`]). Numbers only: no files, no
 //! printing.
 
+#![warn(missing_docs)]
+
 pub mod closed_loop;
 pub mod compliance;
 pub mod control;

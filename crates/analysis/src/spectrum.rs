@@ -10,7 +10,7 @@ use realfft::RealFftPlanner;
 /// A one-sided spectrum.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Spectrum {
-    /// Frequencies `k fs / n` [Hz], from 0 to the Nyquist frequency.
+    /// Frequencies `k fs / n` \[Hz\], from 0 to the Nyquist frequency.
     pub frequency: Vec<f64>,
     /// Amplitude spectral density [unit/sqrt(Hz)].
     pub asd: Vec<f64>,
@@ -22,11 +22,19 @@ pub struct Spectrum {
 #[derive(Clone, Debug, PartialEq)]
 pub enum SpectrumError {
     /// Fewer samples than one segment, or a segment under 2 samples.
-    TooShort { samples: usize, segment: usize },
+    TooShort {
+        /// Samples given.
+        samples: usize,
+        /// Samples per segment asked for.
+        segment: usize,
+    },
     /// The sample rate is not positive and finite.
     SampleRate(f64),
     /// A sample is NaN or infinite.
-    NonFinite { index: usize },
+    NonFinite {
+        /// The sample's index, from 0.
+        index: usize,
+    },
     /// The transform refused its buffers (they come from its own plan).
     Fft(String),
 }
@@ -51,7 +59,7 @@ impl fmt::Display for SpectrumError {
 
 impl std::error::Error for SpectrumError {}
 
-/// Welch's estimate from samples `x` at rate `fs` [Hz] in segments of
+/// Welch's estimate from samples `x` at rate `fs` \[Hz\] in segments of
 /// `segment` samples overlapping by half.
 pub fn welch(x: &[f64], fs: f64, segment: usize) -> Result<Spectrum, SpectrumError> {
     if !(fs > 0.0 && fs.is_finite()) {

@@ -37,10 +37,11 @@ use super::ComplianceError;
 #[derive(Clone, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct LogBin {
-    /// Geometric mean of the member Welch frequencies [Hz].
+    /// Geometric mean of the member Welch frequencies \[Hz\].
     pub frequency: f64,
-    /// The bin's edges [Hz], `10^(i/n)` and `10^((i+1)/n)`.
+    /// The bin's lower edge, `10^(i/n)` \[Hz\].
     pub low: f64,
+    /// The bin's upper edge, `10^((i+1)/n)` \[Hz\].
     pub high: f64,
     /// The square root of the members' mean PSD [unit/sqrt(Hz)].
     pub asd: f64,
@@ -54,6 +55,7 @@ pub struct LogBin {
 #[derive(Clone, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct LogSpectrum {
+    /// The bins, by frequency.
     pub bins: Vec<LogBin>,
 }
 

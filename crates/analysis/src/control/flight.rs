@@ -44,7 +44,9 @@ fn entry_seed(seed: u64, entry: usize) -> u64 {
 /// samples each command has been saturated since the start.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TelemetryLayout {
+    /// The measurements as the controller took them, in its input order.
     pub measurements: Vec<Signal>,
+    /// The commands before saturation, in its output order.
     pub commands: Vec<Signal>,
     /// The controller's states ([`StateSpace::state_names`]).
     pub states: Vec<Signal>,

@@ -112,6 +112,8 @@ pub struct OpenLoop {
 }
 
 impl OpenLoop {
+    /// The open loop of `controller` reading `plant`; an error where the
+    /// controller reads a signal the plant does not measure.
     pub fn new(plant: &SampledPlant, controller: &StateSpace) -> Result<Self, LoopError> {
         let cy = read_by(plant, controller)?;
         let zero = DMatrix::zeros(cy.nrows(), controller.outputs.len());
@@ -140,15 +142,18 @@ impl OpenLoop {
 /// is a pole of the plant, the controller or the closed loop.
 #[derive(Clone, Debug, PartialEq)]
 pub struct LoopShapes {
-    /// Sample period [s].
+    /// Sample period \[s\].
     pub ts: f64,
     /// [rad/s]
     pub omega: Vec<f64>,
     /// The loops, by the plant input they break at (`F_T_1`, ...).
     pub inputs: Vec<String>,
+    /// The return ratio `L` of each loop with the others closed,
     /// `[loop][frequency]`.
     pub l: Vec<Vec<Complex<f64>>>,
+    /// The sensitivity `S`, the diagonal of `(I - G)^-1`, `[loop][frequency]`.
     pub s: Vec<Vec<Complex<f64>>>,
+    /// The complementary sensitivity `T = 1 - S`, `[loop][frequency]`.
     pub t: Vec<Vec<Complex<f64>>>,
 }
 

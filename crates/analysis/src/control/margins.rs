@@ -25,11 +25,11 @@ pub struct LoopMargins {
     pub input: String,
     /// Gain crossover with the smallest phase margin [rad/s].
     pub crossover: Option<f64>,
-    /// Smallest phase margin over the gain crossovers [deg].
+    /// Smallest phase margin over the gain crossovers \[deg\].
     pub phase_margin_deg: Option<f64>,
-    /// Smallest upward gain margin [dB].
+    /// Smallest upward gain margin \[dB\].
     pub gain_margin_up_db: Option<f64>,
-    /// Smallest downward gain margin [dB].
+    /// Smallest downward gain margin \[dB\].
     pub gain_margin_down_db: Option<f64>,
 }
 

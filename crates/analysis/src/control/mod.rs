@@ -1,10 +1,11 @@
 //! Closed-loop DFACS: what the controller measures ([`sensors`]), any
 //! discrete controller as state-space matrices ([`state_space`]), the
 //! sampled loop as a linear model with its delays ([`loop_model`]), the
-//! LQG controller designed on it ([`design`], with the discrete Riccati
-//! solver [`riccati`]), its loop shapes ([`loop_shapes`]) and stability margins ([`margins`]) and
-//! the sampled control law that flies a controller with its sensors on the
-//! nonlinear model ([`flight`]).
+//! LQG controller designed on it ([`design`](mod@design), with the
+//! discrete Riccati solver [`riccati`]), its loop shapes ([`loop_shapes`])
+//! and stability margins ([`margins`]) and the sampled control law that
+//! flies a controller with its sensors on the nonlinear model
+//! ([`flight`]).
 
 pub mod design;
 pub mod flight;

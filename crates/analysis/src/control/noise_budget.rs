@@ -39,6 +39,7 @@ use crate::linear::Reduction;
 /// Why no budget.
 #[derive(Clone, Debug, PartialEq)]
 pub enum BudgetError {
+    /// The closed loop could not be formed (sizes, names, a sensor's noise).
     Loop(LoopError),
     /// A sensor samples slower than the controller: the loop is periodic,
     /// not time-invariant at the controller's rate.
@@ -75,6 +76,7 @@ pub enum SourceKind {
 }
 
 impl SourceKind {
+    /// The kind as records spell it: `sensor`, `actuator`, `disturbance`.
     pub fn as_str(self) -> &'static str {
         match self {
             SourceKind::Sensor => "sensor",
@@ -334,7 +336,7 @@ impl NoiseLoop {
             .collect()
     }
 
-    /// The budget at `frequency` [Hz].
+    /// The budget at `frequency` \[Hz\].
     pub fn budget(&self, frequency: &[f64]) -> NoiseBudget {
         let mut psd = (0..RESIDUALS)
             .map(|_| {
@@ -402,17 +404,18 @@ impl NoiseLoop {
 /// Each source's share of each residual's PSD.
 #[derive(Clone, Debug, PartialEq)]
 pub struct NoiseBudget {
-    /// [Hz]
+    /// \[Hz\]
     pub frequency: Vec<f64>,
     /// The residual accelerations, `TM1 x` ...
     pub outputs: Vec<String>,
+    /// Each source's name (a sensor's label, a block of u or w) and kind.
     pub sources: Vec<(String, SourceKind)>,
     /// `[output][source][frequency]`, one-sided [(m/s^2)^2/Hz].
     pub psd: Vec<Vec<Vec<f64>>>,
 }
 
 impl NoiseBudget {
-    /// Each source's PSD of output `r` integrated over `band` [Hz] by
+    /// Each source's PSD of output `r` integrated over `band` \[Hz\] by
     /// trapezoids on the grid [(m/s^2)^2]: its share of the band's power
     /// (empty if there is no output `r`).
     pub fn band_power(&self, r: usize, band: (f64, f64)) -> Vec<f64> {
@@ -452,16 +455,20 @@ pub const AGREEMENT_SHARE: f64 = 0.95;
 #[derive(Clone, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct BinCheck {
-    /// [Hz]
+    /// \[Hz\]
     pub frequency: f64,
-    /// The run's ASD and the budget's total [m/s^2/sqrt(Hz)].
+    /// The run's ASD [m/s^2/sqrt(Hz)].
     pub measured: f64,
+    /// The budget's total ASD in the bin [m/s^2/sqrt(Hz)].
     pub predicted: f64,
+    /// Equivalent degrees of freedom of the run's estimate.
     pub dof: f64,
     /// The interval of `measured / predicted` an estimate of the predicted
-    /// spectrum falls in with probability [`AGREEMENT_LEVEL`].
+    /// spectrum falls in with probability [`AGREEMENT_LEVEL`]: its low end.
     pub ratio_low: f64,
+    /// The interval's high end.
     pub ratio_high: f64,
+    /// Whether `measured / predicted` lies in the interval.
     pub inside: bool,
 }
 
@@ -469,7 +476,9 @@ pub struct BinCheck {
 #[derive(Clone, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Agreement {
+    /// The residual's name, `TM1 x` ...
     pub output: String,
+    /// The bins whose centres lie in the band, by frequency.
     pub bins: Vec<BinCheck>,
     /// Bins inside their interval.
     pub inside: usize,
@@ -479,7 +488,7 @@ pub struct Agreement {
 
 /// `measured` (log bins of a run's Welch estimate, with their degrees of
 /// freedom) against `predicted` (the budget's PSD per bin, from
-/// [`NoiseLoop::binned_totals`]) over `band` [Hz]: a bin agrees when
+/// [`NoiseLoop::binned_totals`]) over `band` \[Hz\]: a bin agrees when
 /// `nu measured^2 / predicted^2` lies in the central [`AGREEMENT_LEVEL`]
 /// interval of chi-square(nu). `None` if no bin lies in the band.
 pub fn agreement(

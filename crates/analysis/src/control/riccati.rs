@@ -30,7 +30,10 @@ pub enum RiccatiError {
     Singular(&'static str),
     /// The doubling did not settle: (A, B) is not stabilisable or
     /// (A, Q) not detectable.
-    NotConverged { passes: usize },
+    NotConverged {
+        /// Doubling passes made.
+        passes: usize,
+    },
     /// The iterate settled but does not satisfy the equation.
     Residual(f64),
 }

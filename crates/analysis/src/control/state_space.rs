@@ -20,13 +20,17 @@ pub const MAX_SIZE: usize = 2000;
 /// A discrete state-space controller.
 #[derive(Clone, Debug, PartialEq)]
 pub struct StateSpace {
+    /// `Ac`, state to next state.
     pub a: DMatrix<f64>,
+    /// `Bc`, measurements to next state.
     pub b: DMatrix<f64>,
+    /// `Cc`, state to commands.
     pub c: DMatrix<f64>,
+    /// `Dc`, measurements to commands.
     pub d: DMatrix<f64>,
     /// The constant term of the state update.
     pub affine: DVector<f64>,
-    /// Sample period [s].
+    /// Sample period \[s\].
     pub ts: f64,
     /// The measurement each column of `b` and `d` takes.
     pub inputs: Vec<String>,
@@ -42,6 +46,7 @@ pub struct StateSpace {
 pub struct StateSpaceError {
     /// `Ac`, `Ts`, `input_names[3]`, ...
     pub field: String,
+    /// The rule it breaks, with the value given.
     pub message: String,
 }
 

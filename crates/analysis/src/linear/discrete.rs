@@ -16,11 +16,15 @@ use super::Affine;
 /// The discrete form at sample time `ts`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Discrete {
-    /// Sample time [s].
+    /// Sample time \[s\].
     pub ts: f64,
+    /// `Ad = e^(A Ts)`.
     pub a: DMatrix<f64>,
+    /// `Bd`, the held control input's map.
     pub b: DMatrix<f64>,
+    /// `Ed`, the held disturbance input's map.
     pub e: DMatrix<f64>,
+    /// `cd`, the held affine term's step.
     pub c: DVector<f64>,
 }
 

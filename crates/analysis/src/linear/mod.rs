@@ -33,11 +33,14 @@ pub use reduction::{NR, Reduction, ReductionError};
 #[derive(Clone, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Signal {
+    /// The signal name (`F_T_1`, `r_M1_3`).
     pub name: String,
+    /// Its SI unit (`N`, `rad/s`; `1` where dimensionless).
     pub unit: String,
 }
 
 impl Signal {
+    /// The signal `name` in `unit`.
     pub fn new(name: impl Into<String>, unit: impl Into<String>) -> Self {
         Self {
             name: name.into(),
@@ -77,7 +80,7 @@ pub fn full_states() -> Vec<Signal> {
 /// Where the model is linearised.
 #[derive(Clone, Debug, PartialEq)]
 pub struct OperatingPoint {
-    /// Time [s]: the formation frame's orientation relative to LVLH.
+    /// Time \[s\]: the formation frame's orientation relative to LVLH.
     pub t: f64,
     /// State (docs/model.md section 4 layout); quaternions of unit length.
     pub x: [f64; NX],
@@ -103,9 +106,13 @@ impl OperatingPoint {
 /// A continuous-time affine model `d(dx)/dt = A dx + B du + E dw + c`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Affine {
+    /// `A = df/dx`.
     pub a: DMatrix<f64>,
+    /// `B = df/du`.
     pub b: DMatrix<f64>,
+    /// `E = df/dw`.
     pub e: DMatrix<f64>,
+    /// `c = f(t0, x0, u0, w0)`, the derivative at the operating point.
     pub c: DVector<f64>,
     /// Names and units of the state entries (rows of A, B, E, c).
     pub states: Vec<Signal>,
@@ -114,7 +121,9 @@ pub struct Affine {
 /// The model linearised at one operating point, in both forms.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Linearization {
+    /// Where it was linearised.
     pub point: OperatingPoint,
+    /// The parameters it was linearised with.
     pub params: Params<f64>,
     /// 43 states, quaternions as they are in x.
     pub full: Affine,
@@ -130,11 +139,17 @@ pub enum LinearizeError {
     /// The parameters are not physical.
     Params(String),
     /// A NaN or infinity in the operating point.
-    NonFinite { field: String },
+    NonFinite {
+        /// The entry, `x[12]` or `t[0]`.
+        field: String,
+    },
     /// The reduction's maps cannot be built.
     Reduction(ReductionError),
     /// The model returned a NaN or infinity.
-    NonFiniteResult { output: &'static str },
+    NonFiniteResult {
+        /// Which: `A`, `B`, `E` or `c`.
+        output: &'static str,
+    },
 }
 
 impl fmt::Display for LinearizeError {

@@ -124,15 +124,26 @@ pub struct Mode {
 /// What an eigenvalue means in the time domain.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Behaviour {
-    /// A complex pair: `frequency` [Hz], `damping` ratio `-re/|lambda|`.
-    Oscillation { frequency: f64, damping: f64 },
-    /// A real eigenvalue: `e-folding` time `1/|re|` [s], growing if `re > 0`.
-    Exponential { e_folding: f64, growing: bool },
+    /// A complex pair: `frequency` \[Hz\], `damping` ratio `-re/|lambda|`.
+    Oscillation {
+        /// `|im| / 2 pi` \[Hz\].
+        frequency: f64,
+        /// `-re / |lambda|`, negative for a growing oscillation.
+        damping: f64,
+    },
+    /// A real eigenvalue: `e-folding` time `1/|re|` \[s\], growing if `re > 0`.
+    Exponential {
+        /// `1 / |re|` \[s\].
+        e_folding: f64,
+        /// Whether `re > 0`.
+        growing: bool,
+    },
     /// Exactly zero.
     Neutral,
 }
 
 impl Mode {
+    /// What the eigenvalue means in the time domain.
     pub fn behaviour(&self) -> Behaviour {
         let l = self.eigenvalue;
         if l.im != 0.0 {

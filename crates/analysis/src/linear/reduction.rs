@@ -111,7 +111,12 @@ pub fn reduced_block(block: &blocks::Block) -> Option<ReducedBlock> {
 #[derive(Clone, Debug, PartialEq)]
 pub enum ReductionError {
     /// An operating quaternion is not of unit length.
-    NotUnit { block: &'static str, norm: f64 },
+    NotUnit {
+        /// The quaternion's block, `q_s` or `q_M1`.
+        block: &'static str,
+        /// Its norm.
+        norm: f64,
+    },
 }
 
 impl fmt::Display for ReductionError {
