@@ -24,9 +24,13 @@ typedef enum {
 
 // Which vector a name or a Jacobian belongs to.
 typedef enum {
+  // The state x ([`dfacs_nx`] entries).
   DFACS_VECTOR_X = 0,
+  // The control input u ([`dfacs_nu`] entries).
   DFACS_VECTOR_U = 1,
+  // The disturbance input w ([`dfacs_nw`] entries).
   DFACS_VECTOR_W = 2,
+  // The parameters p ([`dfacs_np`] entries).
   DFACS_VECTOR_P = 3,
 } DfacsVector;
 

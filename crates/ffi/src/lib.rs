@@ -12,6 +12,8 @@
 //! siblings; an output must not overlap an input. Names are signal names
 //! (`dfacs_core::blocks::signal_name`: `r_M1_3`, `F_T_1`), as in every file.
 
+#![warn(missing_docs)]
+
 use std::ffi::{CString, c_char};
 use std::panic::{UnwindSafe, catch_unwind};
 use std::sync::OnceLock;
@@ -112,9 +114,13 @@ pub extern "C" fn dfacs_np() -> usize {
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum DfacsVector {
+    /// The state x ([`dfacs_nx`] entries).
     X = 0,
+    /// The control input u ([`dfacs_nu`] entries).
     U = 1,
+    /// The disturbance input w ([`dfacs_nw`] entries).
     W = 2,
+    /// The parameters p ([`dfacs_np`] entries).
     P = 3,
 }
 
