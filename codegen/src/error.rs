@@ -7,6 +7,7 @@ use std::fmt;
 pub struct Error(String);
 
 impl Error {
+    /// An error with the complete message `message`.
     pub fn new(message: impl Into<String>) -> Self {
         Error(message.into())
     }
@@ -17,6 +18,7 @@ impl Error {
         Error(format!("{context}: {}", self.0))
     }
 
+    /// The message, as the binary shows it.
     pub fn message(&self) -> &str {
         &self.0
     }

@@ -13,6 +13,7 @@ pub struct MathFn {
     pub name: &'static str,
     /// Takes `(x, y)` rather than `(x)`.
     pub binary: bool,
+    /// What it calls under the `std` feature.
     pub with_std: WithStd,
     /// Returns `(f64, f64)` rather than `f64`.
     pub pair: bool,
@@ -69,13 +70,18 @@ const fn math(name: &'static str, binary: bool, with_std: WithStd) -> MathFn {
 }
 
 macro_rules! ops {
-    ($enum:ident { $($variant:ident = $name:literal,)* }) => {
+    (
+        $(#[$doc:meta])*
+        $enum:ident { $($(#[$variant_doc:meta])* $variant:ident = $name:literal,)* }
+    ) => {
+        $(#[$doc])*
         #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
         pub enum $enum {
-            $($variant,)*
+            $($(#[$variant_doc])* $variant,)*
         }
 
         impl $enum {
+            /// Every op, in declaration order.
             pub const ALL: &[$enum] = &[$($enum::$variant,)*];
 
             /// The CasADi name used in the IR, e.g. `OP_ADD`.
@@ -88,63 +94,118 @@ macro_rules! ops {
     };
 }
 
-ops!(UnaryOp {
-    Assign = "OP_ASSIGN",
-    Neg = "OP_NEG",
-    Sq = "OP_SQ",
-    Twice = "OP_TWICE",
-    Inv = "OP_INV",
-    Sqrt = "OP_SQRT",
-    Exp = "OP_EXP",
-    Log = "OP_LOG",
-    Sin = "OP_SIN",
-    Cos = "OP_COS",
-    Tan = "OP_TAN",
-    Asin = "OP_ASIN",
-    Acos = "OP_ACOS",
-    Atan = "OP_ATAN",
-    Sinh = "OP_SINH",
-    Cosh = "OP_COSH",
-    Tanh = "OP_TANH",
-    Asinh = "OP_ASINH",
-    Acosh = "OP_ACOSH",
-    Atanh = "OP_ATANH",
-    Fabs = "OP_FABS",
-    Floor = "OP_FLOOR",
-    Ceil = "OP_CEIL",
-    Sign = "OP_SIGN",
-    Not = "OP_NOT",
-    Erf = "OP_ERF",
-    Log1p = "OP_LOG1P",
-    Expm1 = "OP_EXPM1",
-});
+ops!(
+    /// An op of one argument `a` (codegen/IR.md).
+    UnaryOp {
+        /// `a`, copied.
+        Assign = "OP_ASSIGN",
+        /// `-a`.
+        Neg = "OP_NEG",
+        /// `a * a`.
+        Sq = "OP_SQ",
+        /// `a + a`.
+        Twice = "OP_TWICE",
+        /// `1 / a`.
+        Inv = "OP_INV",
+        /// `sqrt(a)`.
+        Sqrt = "OP_SQRT",
+        /// `exp(a)`.
+        Exp = "OP_EXP",
+        /// `ln(a)`.
+        Log = "OP_LOG",
+        /// `sin(a)`, `a` in radians.
+        Sin = "OP_SIN",
+        /// `cos(a)`, `a` in radians.
+        Cos = "OP_COS",
+        /// `tan(a)`, `a` in radians.
+        Tan = "OP_TAN",
+        /// `asin(a)`, in radians.
+        Asin = "OP_ASIN",
+        /// `acos(a)`, in radians.
+        Acos = "OP_ACOS",
+        /// `atan(a)`, in radians.
+        Atan = "OP_ATAN",
+        /// `sinh(a)`.
+        Sinh = "OP_SINH",
+        /// `cosh(a)`.
+        Cosh = "OP_COSH",
+        /// `tanh(a)`.
+        Tanh = "OP_TANH",
+        /// `asinh(a)`.
+        Asinh = "OP_ASINH",
+        /// `acosh(a)`.
+        Acosh = "OP_ACOSH",
+        /// `atanh(a)`.
+        Atanh = "OP_ATANH",
+        /// `|a|`.
+        Fabs = "OP_FABS",
+        /// `a` rounded down to an integer.
+        Floor = "OP_FLOOR",
+        /// `a` rounded up to an integer.
+        Ceil = "OP_CEIL",
+        /// -1 if `a < 0`, 1 if `a > 0`, else `a` (keeps 0 and NaN).
+        Sign = "OP_SIGN",
+        /// 1.0 if `a == 0`, else 0.0.
+        Not = "OP_NOT",
+        /// The error function `erf(a)`.
+        Erf = "OP_ERF",
+        /// `ln(1 + a)`, accurate for small `a`.
+        Log1p = "OP_LOG1P",
+        /// `exp(a) - 1`, accurate for small `a`.
+        Expm1 = "OP_EXPM1",
+    }
+);
 
-ops!(BinaryOp {
-    Add = "OP_ADD",
-    Sub = "OP_SUB",
-    Mul = "OP_MUL",
-    Div = "OP_DIV",
-    Pow = "OP_POW",
-    Constpow = "OP_CONSTPOW",
-    Atan2 = "OP_ATAN2",
-    Fmin = "OP_FMIN",
-    Fmax = "OP_FMAX",
-    Fmod = "OP_FMOD",
-    Copysign = "OP_COPYSIGN",
-    Hypot = "OP_HYPOT",
-    Lt = "OP_LT",
-    Le = "OP_LE",
-    Eq = "OP_EQ",
-    Ne = "OP_NE",
-    And = "OP_AND",
-    Or = "OP_OR",
-    IfElseZero = "OP_IF_ELSE_ZERO",
-});
+ops!(
+    /// An op of two arguments `a`, `b` (codegen/IR.md).
+    BinaryOp {
+        /// `a + b`.
+        Add = "OP_ADD",
+        /// `a - b`.
+        Sub = "OP_SUB",
+        /// `a * b`.
+        Mul = "OP_MUL",
+        /// `a / b`.
+        Div = "OP_DIV",
+        /// `pow(a, b)`.
+        Pow = "OP_POW",
+        /// `pow(a, b)`, `b` a constant in CasADi's graph.
+        Constpow = "OP_CONSTPOW",
+        /// `atan2(a, b)`, the angle of `(b, a)` in radians.
+        Atan2 = "OP_ATAN2",
+        /// C `fmin(a, b)`: the smaller, a NaN argument ignored.
+        Fmin = "OP_FMIN",
+        /// C `fmax(a, b)`: the larger, a NaN argument ignored.
+        Fmax = "OP_FMAX",
+        /// C `fmod(a, b)`: the remainder truncated toward zero.
+        Fmod = "OP_FMOD",
+        /// C `copysign(a, b)`: `|a|` with the sign of `b`.
+        Copysign = "OP_COPYSIGN",
+        /// C `hypot(a, b)`: `sqrt(a^2 + b^2)` without overflow.
+        Hypot = "OP_HYPOT",
+        /// 1.0 if `a < b`, else 0.0.
+        Lt = "OP_LT",
+        /// 1.0 if `a <= b`, else 0.0.
+        Le = "OP_LE",
+        /// 1.0 if `a == b`, else 0.0.
+        Eq = "OP_EQ",
+        /// 1.0 if `a != b`, else 0.0.
+        Ne = "OP_NE",
+        /// 1.0 if `a != 0` and `b != 0`, else 0.0.
+        And = "OP_AND",
+        /// 1.0 if `a != 0` or `b != 0`, else 0.0.
+        Or = "OP_OR",
+        /// `b` if `a != 0` (NaN counts as true), else 0.0.
+        IfElseZero = "OP_IF_ELSE_ZERO",
+    }
+);
 
 /// An arithmetic op of the IR, by arity.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum Op {
+    /// An op of one argument.
     Unary(UnaryOp),
+    /// An op of two arguments.
     Binary(BinaryOp),
 }
 
@@ -159,6 +220,7 @@ impl Op {
             .or_else(|| binary.map(|&op| Op::Binary(op)))
     }
 
+    /// The CasADi name used in the IR, e.g. `OP_ADD`.
     pub fn name(self) -> &'static str {
         match self {
             Op::Unary(op) => op.name(),
@@ -166,6 +228,7 @@ impl Op {
         }
     }
 
+    /// How many arguments it takes: 1 or 2.
     pub fn arity(self) -> usize {
         match self {
             Op::Unary(_) => 1,
@@ -173,6 +236,7 @@ impl Op {
         }
     }
 
+    /// The `math` function this op calls, if any.
     pub fn math(self) -> Option<MathFn> {
         match self {
             Op::Unary(op) => op.math(),
