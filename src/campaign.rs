@@ -7,8 +7,8 @@ use std::sync::Mutex;
 use std::sync::atomic::Ordering;
 use std::time::Instant;
 
-use dfacs_campaign::execute::{Progress as Done, fly_pending};
 use dfacs_campaign::{Campaign, CampaignFolder, Identity, Shard, merge};
+use dfacs_campaign::{Progress as Done, fly_pending};
 use dfacs_core::Kind;
 
 use crate::failure::Failure;

@@ -7,8 +7,9 @@ use dfacs_analysis::linear::discrete::Discrete;
 use dfacs_analysis::linear::modes::{Behaviour, Mode};
 use dfacs_analysis::linear::{Linearization, Signal};
 use dfacs_core::params::Params;
-use dfacs_io::linear as export;
-use dfacs_io::output;
+use dfacs_files::{
+    check_writable, write_dfacs_ss, write_linear_json, write_linear_mat, write_linear_npz,
+};
 use dfacs_run::{LinearModel, Source};
 
 use crate::failure::Failure;
@@ -66,7 +67,7 @@ pub fn run(args: &LinearizeArgs) -> Result<(), Failure> {
 fn compute(args: &LinearizeArgs) -> Result<Report, Failure> {
     // The folder is made and checked before the work.
     std::fs::create_dir_all(&args.output)
-        .and_then(|()| output::check_writable(&args.output.join("linear.json")))
+        .and_then(|()| check_writable(&args.output.join("linear.json")))
         .map_err(|e| Failure::input(format!("cannot write {}: {e}", args.output.display())))?;
     let model = match &args.scenario {
         Some(path) => LinearModel::of_scenario(&Source::File(path), args.design, args.t0, args.ts),
@@ -87,15 +88,15 @@ fn compute(args: &LinearizeArgs) -> Result<Report, Failure> {
     } = model;
     let writers: [(&str, WriteFile<'_>); 4] = [
         ("linear.json", &|p| {
-            export::write_json(p, &lin, &discrete, &modes, &sensing)
+            write_linear_json(p, &lin, &discrete, &modes, &sensing)
         }),
         ("linear.npz", &|p| {
-            export::write_npz(p, &lin, &discrete, &sensing)
+            write_linear_npz(p, &lin, &discrete, &sensing)
         }),
         ("linear.mat", &|p| {
-            export::write_mat(p, &lin, &discrete, &sensing)
+            write_linear_mat(p, &lin, &discrete, &sensing)
         }),
-        ("dfacs_ss.m", &export::write_dfacs_ss),
+        ("dfacs_ss.m", &write_dfacs_ss),
     ];
     let mut files = Vec::new();
     for (name, write) in writers {

@@ -1,5 +1,6 @@
 //! The `dfacs` command line: parses arguments, calls the libraries
-//! (`dfacs-core`, `dfacs-analysis`, `dfacs-io`), reports; every exit status
+//! (`dfacs-run`, `dfacs-scenario`, `dfacs-files`, `dfacs-plots`,
+//! `dfacs-campaign`, `dfacs-core`, `dfacs-analysis`), reports; every exit status
 //! comes from [`failure::Failure`].
 #![forbid(unsafe_code)]
 

@@ -5,9 +5,9 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use dfacs_io::output::RunFolder;
-use dfacs_io::scenario::TAIJI_DEFAULT_TOML;
+use dfacs_files::RunFolder;
 use dfacs_run::{FlyOptions, Prepared, Source};
+use dfacs_scenario::TAIJI_DEFAULT_TOML;
 
 use crate::failure::Failure;
 use crate::progress::Progress;

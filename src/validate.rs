@@ -6,9 +6,8 @@ use dfacs_core::double_double::DoubleDouble;
 use dfacs_core::validation::convergence::sweep;
 use dfacs_core::validation::scenario::CASES;
 use dfacs_core::validation::{CaseResult, run_case};
-use dfacs_io::output::check_writable;
-use dfacs_io::plots::validation as plots;
-use dfacs_io::validation::{convergence_table, table, write_json};
+use dfacs_files::{check_writable, convergence_table, validation_table, write_validation_json};
+use dfacs_plots::write_case_errors;
 
 use crate::failure::Failure;
 use crate::progress::Progress;
@@ -76,15 +75,15 @@ pub fn run(args: &ValidateArgs) -> Result<(), Failure> {
                         Failure::of(&error).prefixed(&format!("case {}", case.number))
                     })?;
             progress.finish();
-            let [png, svg] =
-                plots::write(&result, &args.output).map_err(|e| Failure::failed(e.to_string()))?;
+            let [png, svg] = write_case_errors(&result, &args.output)
+                .map_err(|e| Failure::failed(e.to_string()))?;
             report.push_str(&format!("plots: {} and {}\n", png.display(), svg.display()));
             results.push(result);
         }
-        report.insert_str(0, &table(&results));
+        report.insert_str(0, &validation_table(&results));
     }
     if let Some(path) = &args.json {
-        write_json(
+        write_validation_json(
             path,
             env!("CARGO_PKG_VERSION"),
             &results,

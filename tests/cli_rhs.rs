@@ -7,7 +7,7 @@ use common::{assert_refusal, load_vectors, max_block_scaled_error};
 use dfacs_core::layout::index::x as at;
 use dfacs_core::params::Params;
 use dfacs_core::state::{Control, Disturbance, NU, NW, NX, nominal};
-use dfacs_io::params::ParamsJson;
+use dfacs_scenario::ParamsJson;
 use serde_json::{Value, json};
 
 /// Runs `dfacs rhs` on `input`; returns (exit code, stdout, stderr).

@@ -23,8 +23,8 @@ use dfacs_core::integrate::{Adaptive, Method};
 use dfacs_core::params::Params;
 use dfacs_core::simulate::{ControlInput, Integrator, Simulation, simulate};
 use dfacs_core::state::{Disturbance, NW, NX};
-use dfacs_io::scenario::Scenario;
 use dfacs_run::{Format, Resolution, Source};
+use dfacs_scenario::Scenario;
 use nalgebra::{Complex, DMatrix, DVector};
 
 const SCENARIO: &str = include_str!("../scenarios/taiji-closed-loop.toml");

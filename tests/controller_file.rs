@@ -1,4 +1,4 @@
-//! Controller files (`dfacs_io::controller_file`) as other programs write
+//! Controller files (`dfacs_files::read_controller`) as other programs write
 //! them: one controller written by numpy (`.npz`), Python's json, scipy
 //! (`.mat`: names as a cell array of char, and as a char matrix, compressed)
 //! and GNU Octave (`save -v6` and `-v7` of a cellstr) reads the same in every
@@ -12,10 +12,9 @@ mod common;
 use std::path::Path;
 use std::process::Command;
 
-use dfacs_io::controller_file::{self, ControllerFile, FileError};
-use dfacs_io::loop_spec::ControllerSource;
-use dfacs_io::scenario::Law;
+use dfacs_files::{parse_controller, read_controller};
 use dfacs_run::{Format, Resolution, Source};
+use dfacs_scenario::{ControllerFile, ControllerSource, FileError, Law};
 
 use common::{closed_loop_with, python};
 
@@ -86,7 +85,7 @@ fn fixtures() -> tempfile::TempDir {
 }
 
 fn read(path: &Path) -> ControllerFile {
-    controller_file::read(path).unwrap_or_else(|e| panic!("{} reads: {e}", path.display()))
+    read_controller(path).unwrap_or_else(|e| panic!("{} reads: {e}", path.display()))
 }
 
 /// Asserts `b` is `a`, every number to the bit.
@@ -222,7 +221,7 @@ fn a_refused_file_names_its_variable_and_why() {
     ];
     for &(file, variable, words) in cases {
         let path = d.join(file);
-        let e: FileError = match controller_file::read(&path) {
+        let e: FileError = match read_controller(&path) {
             Ok(_) => panic!("{file} is refused"),
             Err(e) => e,
         };
@@ -237,9 +236,7 @@ fn a_refused_file_names_its_variable_and_why() {
     let mut bytes = std::fs::read(d.join("char.mat")).expect("reads");
     assert_eq!(bytes[128], 15, "the first variable is miCOMPRESSED");
     bytes[136] ^= 0xff;
-    let e = controller_file::parse(&bytes, "mat")
-        .err()
-        .expect("refused");
+    let e = parse_controller(&bytes, "mat").err().expect("refused");
     for w in ["miCOMPRESSED", "-v6", "do_compression=False"] {
         assert!(e.message.contains(w), "{e}");
     }
@@ -247,15 +244,11 @@ fn a_refused_file_names_its_variable_and_why() {
     let mut header = vec![b' '; 128];
     header[..19].copy_from_slice(b"MATLAB 7.3 MAT-file");
     header[124..].copy_from_slice(&[0, 2, b'I', b'M']);
-    let e = controller_file::parse(&header, "mat")
-        .err()
-        .expect("refused");
+    let e = parse_controller(&header, "mat").err().expect("refused");
     assert!(e.message.contains("7.3 (HDF5)"), "{e}");
     header[..19].copy_from_slice(b"MATLAB 5.0 MAT-file");
     header[126..].copy_from_slice(b"MI");
-    let e = controller_file::parse(&header, "mat")
-        .err()
-        .expect("refused");
+    let e = parse_controller(&header, "mat").err().expect("refused");
     assert!(e.message.contains("big-endian"), "{e}");
 
     // Through a scenario: the field, the variable and the file.
@@ -352,7 +345,7 @@ fn no_byte_string_makes_the_mat_reader_panic() {
         let bytes = std::fs::read(d.join(file)).expect("reads");
         // Every truncation, and every byte set to 0, 0xff and its neighbours.
         for end in 0..bytes.len() {
-            let _ = controller_file::parse(&bytes[..end], "mat");
+            let _ = parse_controller(&bytes[..end], "mat");
         }
         let mut mutated = bytes.clone();
         for at in 0..bytes.len() {
@@ -363,12 +356,12 @@ fn no_byte_string_makes_the_mat_reader_panic() {
                 bytes[at].wrapping_sub(1),
             ] {
                 mutated[at] = value;
-                let _ = controller_file::parse(&mutated, "mat");
+                let _ = parse_controller(&mutated, "mat");
             }
             mutated[at] = bytes[at];
         }
         assert!(
-            controller_file::parse(&bytes, "mat").is_ok() || file.starts_with("struct"),
+            parse_controller(&bytes, "mat").is_ok() || file.starts_with("struct"),
             "{file} itself reads"
         );
     }
@@ -406,7 +399,7 @@ fn the_names_of_our_own_linear_mat_read() {
     );
     let printed = python(APPEND_MATRICES, common::path(dir.path()));
     let scipy: serde_json::Value = serde_json::from_slice(&printed).expect("JSON");
-    // linear.mat's cells (crates/io/src/output/mat_text.rs), structs and
+    // linear.mat's cells (crates/files/src/mat_text.rs), structs and
     // text rows beside the matrices are walked; its names are scipy's.
     let file = read(&dir.path().join("controller.mat"));
     let names = |key: &str| -> Vec<String> {

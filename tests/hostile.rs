@@ -128,7 +128,7 @@ fn assert_complete(dir: &Path) {
 
 /// The embedded default with a longer span: several seconds of work.
 fn long_default(span: f64) -> String {
-    let text = dfacs_io::scenario::TAIJI_DEFAULT_TOML;
+    let text = dfacs_scenario::TAIJI_DEFAULT_TOML;
     assert!(text.contains("span = 7200.0"));
     text.replace("span = 7200.0", &format!("span = {span:?}"))
 }
@@ -408,7 +408,7 @@ fn a_full_disk_leaves_a_folder_that_says_what_it_holds() {
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
     // Then a run whose history.csv (about 14 MB) cannot be written: a file
     // size limit of 2 MB, SIGXFSZ ignored so that the write fails (EFBIG).
-    let dense = dfacs_io::scenario::TAIJI_DEFAULT_TOML
+    let dense = dfacs_scenario::TAIJI_DEFAULT_TOML
         .replace("output_interval = 2.0", "output_interval = 0.5");
     let dense = file(dir.path(), "dense.toml", &dense);
     let script = format!(
@@ -494,8 +494,8 @@ fn closed_stdout_and_stderr_with_warnings_end_quietly_with_the_run_written() {
     let dir = tempfile::tempdir().expect("temp dir");
     let out_dir = dir.path().join("run");
     // integrator.step is not used by dopri5: a warning to print.
-    let warned = dfacs_io::scenario::TAIJI_DEFAULT_TOML
-        .replace("rtol = 1e-10 ", "step = 1.0\nrtol = 1e-10 ");
+    let warned =
+        dfacs_scenario::TAIJI_DEFAULT_TOML.replace("rtol = 1e-10 ", "step = 1.0\nrtol = 1e-10 ");
     let warned = file(dir.path(), "warned.toml", &warned);
     let script = format!(
         "{DFACS} simulate {} -o {} 2>&1 | true; exit ${{PIPESTATUS[0]}}",

@@ -14,7 +14,7 @@ use dfacs_core::params::Params;
 use dfacs_core::plant::Plant;
 use dfacs_core::state::{NU, NW, NX, nominal};
 use dfacs_generated as generated;
-use dfacs_io::scenario::default_atol;
+use dfacs_scenario::default_atol;
 
 #[test]
 fn generated_functions_do_not_allocate() {

@@ -12,9 +12,8 @@ use std::path::Path;
 use dfacs_core::inputs::ControlLaw;
 use dfacs_core::params::Params;
 use dfacs_core::state::{Control, State, nominal};
-use dfacs_io::scenario::Law;
-use dfacs_io::scenario::{DisturbanceSpec, MethodName, TAIJI_DEFAULT_TOML};
 use dfacs_run::{Format, Resolution, Source};
+use dfacs_scenario::{DisturbanceSpec, Law, MethodName, TAIJI_DEFAULT_TOML};
 
 #[test]
 fn print_default_parses_back_to_the_embedded_default() {

@@ -40,7 +40,7 @@ fn every_case_beats_the_paper_and_adaptive_cases_reach_the_f64_floor() {
 #[test]
 fn rk4_differences_follow_the_fourth_order_law() {
     let c = sweep(|_, _, _| {}).expect("sweep runs");
-    println!("{}", dfacs_io::validation::convergence_table(&c));
+    println!("{}", dfacs_files::convergence_table(&c));
     assert!(
         c.points_fitted >= 3,
         "{} points above the floor",

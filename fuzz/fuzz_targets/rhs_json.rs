@@ -6,5 +6,5 @@
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|text: &str| {
-    let _ = dfacs_io::rhs_json::evaluate(text);
+    let _ = dfacs_files::evaluate_rhs(text);
 });

@@ -3,11 +3,15 @@
 #![no_main]
 #![forbid(unsafe_code)]
 
-use dfacs_io::scenario::Scenario;
+use dfacs_scenario::Scenario;
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|text: &str| {
     if let Ok(scenario) = Scenario::parse(text, "fuzz input") {
-        let _ = scenario.resolve("fuzz input", std::path::Path::new(""));
+        let _ = scenario.resolve(
+            "fuzz input",
+            std::path::Path::new(""),
+            dfacs_files::read_controller,
+        );
     }
 });

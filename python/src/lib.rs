@@ -13,9 +13,10 @@ use dfacs_core::params::Params;
 use dfacs_core::simulate::History;
 use dfacs_core::state::{NU, NW, NX, nominal};
 use dfacs_generated::{NP, rhs_and_jacobians as fused};
-use dfacs_io::output::{RunFolder, Status, Table};
-use dfacs_io::params::{ParamsJson, ParamsOverride};
-use dfacs_io::rhs_json::{self, RequestError};
+use dfacs_files::{
+    RequestError, RunFolder, Status, Table, npz_contents, rhs_fixed, rhs_quaternions, rhs_time,
+};
+use dfacs_scenario::{ParamsJson, ParamsOverride};
 use dfacs_run::{FlyOptions, Format, LinearModel, Prepared, Source};
 use numpy::{
     IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2,
@@ -34,7 +35,7 @@ fn value_error(e: impl std::fmt::Display) -> PyErr {
 /// A fixed-size row of `values`, named `field` in the error: the command
 /// line's check.
 fn row<const N: usize>(field: &'static str, values: &[f64]) -> PyResult<[f64; N]> {
-    rhs_json::fixed(field, values).map_err(value_error)
+    rhs_fixed(field, values).map_err(value_error)
 }
 
 create_exception!(
@@ -53,7 +54,7 @@ create_exception!(
 /// The rows of a batch are `x[k]`, one row alone `x`; a batch warns once
 /// per block, at its first row off unit length, with the count of others.
 fn check_states(py: Python<'_>, t: f64, xs: &[[f64; NX]]) -> PyResult<()> {
-    rhs_json::time(t).map_err(value_error)?;
+    rhs_time(t).map_err(value_error)?;
     // Per block: its first warning and the rows after it that warn too.
     let mut warned: Vec<(&str, String, usize)> = Vec::new();
     for (k, x) in xs.iter().enumerate() {
@@ -62,7 +63,7 @@ fn check_states(py: Python<'_>, t: f64, xs: &[[f64; NX]]) -> PyResult<()> {
         } else {
             format!("x[{k}]")
         };
-        for (block, warning) in rhs_json::quaternions(&field, x).map_err(value_error)? {
+        for (block, warning) in rhs_quaternions(&field, x).map_err(value_error)? {
             match warned.iter_mut().find(|(b, ..)| *b == block) {
                 Some((.., more)) => *more += 1,
                 None => warned.push((block, warning, 0)),
@@ -571,7 +572,7 @@ fn linearize<'py>(
         _ => PyRuntimeError::new_err(e.message),
     })?;
     let contents =
-        dfacs_io::linear::npz_contents(&model.linearization, &model.discrete, &model.sensing);
+        npz_contents(&model.linearization, &model.discrete, &model.sensing);
     let d = PyDict::new(py);
     for (name, shape, data) in contents.arrays {
         let shape: Vec<usize> = shape.iter().map(|&n| n as usize).collect();

@@ -13,7 +13,7 @@ use dfacs_core::blocks;
 use dfacs_core::layout::names;
 use dfacs_core::params::{NP, Params};
 use dfacs_core::state::{NU, NW, NX};
-use dfacs_io::params::ParamsOverride;
+use dfacs_scenario::ParamsOverride;
 use nalgebra::DMatrix;
 use serde::Deserialize;
 
@@ -129,7 +129,7 @@ pub use dfacs_physics::blocks::range;
 pub fn default_atols() -> [f64; NX] {
     core::array::from_fn(|i| {
         let block = blocks::containing(&blocks::X, i).expect("the blocks tile x");
-        dfacs_io::scenario::default_atol(block).expect("a default for every block")
+        dfacs_scenario::default_atol(block).expect("a default for every block")
     })
 }
 

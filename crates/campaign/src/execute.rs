@@ -7,7 +7,7 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 use rayon::prelude::*;
 
-use crate::CampaignError;
+use crate::error::CampaignError;
 use crate::folder::CampaignFolder;
 use crate::spec::Campaign;
 

@@ -10,116 +10,12 @@ use std::fs::{self, File};
 use std::io;
 use std::path::{Path, PathBuf};
 
-use dfacs_io::loop_spec::RequirementSpec;
-use dfacs_io::output::{model_hash, write_json};
-use serde::{Deserialize, Serialize};
+use dfacs_files::write_json;
+use serde::Deserialize;
 
-use crate::CampaignError;
+use crate::error::CampaignError;
+use crate::identity::Identity;
 use crate::run::CampaignRun;
-use crate::spec::Campaign;
-
-/// The K-th of N disjoint slices of the runs (K 0-based): runs `i` with
-/// `i % N == K`, so that every slice is spread over the whole campaign.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-pub struct Shard {
-    pub index: u64,
-    pub count: u64,
-}
-
-impl Shard {
-    /// Reads `K/N`, K 0-based.
-    pub fn parse(text: &str) -> Result<Self, String> {
-        let bad = || format!("--shard takes K/N with 0 <= K < N (K 0-based), got `{text}`");
-        let (k, n) = text.split_once('/').ok_or_else(bad)?;
-        let (index, count) = (
-            k.trim().parse().map_err(|_| bad())?,
-            n.trim().parse().map_err(|_| bad())?,
-        );
-        if count == 0 || index >= count {
-            return Err(bad());
-        }
-        Ok(Self { index, count })
-    }
-
-    pub fn holds(&self, run: u64) -> bool {
-        run % self.count == self.index
-    }
-}
-
-/// A dispersion as the summary names it.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct DispersionColumns {
-    pub target: String,
-    pub unit: String,
-    pub entries: Vec<String>,
-}
-
-/// What a folder holds: which campaign, and which of its runs.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Identity {
-    pub name: String,
-    pub campaign_sha256: String,
-    pub scenario_sha256: String,
-    pub runs: u64,
-    /// The runs this folder holds: all (null) or a shard's.
-    pub shard: Option<Shard>,
-    /// Only these runs (`--index`), where given.
-    pub only: Option<Vec<u64>>,
-    /// Each dispersion's target, unit and entries (the summary's columns).
-    pub dispersions: Vec<DispersionColumns>,
-    /// The requirement as the base scenario gives it (the figures' curve).
-    pub requirement: RequirementSpec,
-    /// The program and the generated model the runs came from.
-    pub program_version: String,
-    pub model_derive_sha256: String,
-}
-
-impl Identity {
-    pub fn of(campaign: &Campaign, shard: Option<Shard>, only: Option<Vec<u64>>) -> Self {
-        Self {
-            name: campaign.name.clone(),
-            campaign_sha256: campaign.campaign_sha256.clone(),
-            scenario_sha256: campaign.scenario_sha256.clone(),
-            runs: campaign.runs,
-            shard,
-            only,
-            dispersions: campaign
-                .dispersions
-                .iter()
-                .map(|d| DispersionColumns {
-                    target: d.target.clone(),
-                    unit: d.unit.clone(),
-                    entries: d.entries.clone(),
-                })
-                .collect(),
-            requirement: campaign.requirement.clone(),
-            program_version: env!("CARGO_PKG_VERSION").to_owned(),
-            model_derive_sha256: model_hash().derive_sha256.to_owned(),
-        }
-    }
-
-    /// The run indices this folder is to hold.
-    pub fn indices(&self) -> impl Iterator<Item = u64> + '_ {
-        (0..self.runs).filter(|i| {
-            self.shard.is_none_or(|s| s.holds(*i))
-                && self.only.as_ref().is_none_or(|only| only.contains(i))
-        })
-    }
-
-    /// That `other` is of the same campaign, program and model.
-    fn same_campaign(&self, other: &Identity) -> bool {
-        let key = |i: &Identity| {
-            (
-                i.campaign_sha256.clone(),
-                i.scenario_sha256.clone(),
-                i.runs,
-                i.program_version.clone(),
-                i.model_derive_sha256.clone(),
-            )
-        };
-        key(self) == key(other)
-    }
-}
 
 const IDENTITY: &str = "identity.json";
 const RUNS: &str = "runs";
@@ -127,6 +23,7 @@ const RUNS: &str = "runs";
 /// A campaign folder, locked while it lives.
 pub struct CampaignFolder {
     dir: PathBuf,
+    /// Which campaign, and which of its runs.
     pub identity: Identity,
     _lock: File,
 }
@@ -222,6 +119,7 @@ impl CampaignFolder {
         })
     }
 
+    /// The folder.
     pub fn dir(&self) -> &Path {
         &self.dir
     }

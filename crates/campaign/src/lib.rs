@@ -8,48 +8,27 @@
 //! engine that calls [`Campaign::fly`] by index (the Python package's
 //! Dask path).
 
-use core::fmt;
+//!
+//! A campaign folder holds `identity.json`, a file per finished run, and
+//! once every run is in, `summary.csv`, `campaign.json` and the figures
+//! (drawn by `dfacs-plots` from the runs' metrics). Each run goes through
+//! `dfacs-run`, as every other door's.
 
-use dfacs_core::{Classified, Kind};
+#![warn(missing_docs)]
 
 mod draw;
-pub mod execute;
+mod error;
+mod execute;
+mod folder;
+mod identity;
+mod run;
+mod spec;
+mod summary;
+mod target;
 
-pub mod figures;
-pub mod folder;
-pub mod run;
-pub mod spec;
-pub mod summary;
-pub mod target;
-
-pub use folder::{CampaignFolder, Identity, Shard, merge};
-pub use run::{CampaignRun, Metrics};
+pub use error::CampaignError;
+pub use execute::{Progress, fly_pending};
+pub use folder::{CampaignFolder, merge};
+pub use identity::{DispersionColumns, Identity, Shard};
+pub use run::{AxisMetric, CampaignRun, Metrics};
 pub use spec::Campaign;
-
-/// Why a campaign cannot go on.
-#[derive(Debug, Clone, PartialEq)]
-pub enum CampaignError {
-    /// The campaign file, its scenario or a folder refused before any run.
-    Input(String),
-    /// The file system refused.
-    Io(String),
-}
-
-impl fmt::Display for CampaignError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            CampaignError::Input(m) | CampaignError::Io(m) => f.write_str(m),
-        }
-    }
-}
-
-impl std::error::Error for CampaignError {}
-
-impl Classified for CampaignError {
-    fn kind(&self) -> Kind {
-        match self {
-            CampaignError::Input(_) => Kind::Input,
-            CampaignError::Io(_) => Kind::Failure,
-        }
-    }
-}

@@ -3,7 +3,7 @@
 
 use std::sync::atomic::AtomicBool;
 
-use dfacs_io::output::Status;
+use dfacs_files::Status;
 use dfacs_run::{Flown, FlyOptions, Format, Prepared, Scope, Source, Stability, Verdict};
 use serde::{Deserialize, Serialize};
 
@@ -13,16 +13,19 @@ use crate::spec::Campaign;
 /// and the log-binned ASD in the band the run resolves.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct AxisMetric {
+    /// 1-based.
     pub test_mass: usize,
     /// 0, 1, 2 for x, y, z (ORF).
     pub axis: usize,
     /// The largest ASD over the requirement among the bins judged.
     pub worst_ratio: f64,
+    /// Where the worst bin lies [Hz].
     pub worst_at_hz: f64,
     /// No bin violates (`compliance.json`'s rule).
     pub pass: bool,
     /// The bins judged: centre [Hz] and ASD [m/s^2/sqrt(Hz)].
     pub frequency: Vec<f64>,
+    /// The bins' ASD [m/s^2/sqrt(Hz)].
     pub asd: Vec<f64>,
 }
 
@@ -33,6 +36,7 @@ pub struct Metrics {
     pub excursion: Vec<[f64; 3]>,
     /// `excursion / gap` per axis, per test mass.
     pub gap_share: Vec<[f64; 3]>,
+    /// Each judged axis's ASD against the requirement.
     pub axes: Vec<AxisMetric>,
     /// Per controller output: the share of control samples it was saturated.
     pub saturation: Vec<(String, f64)>,
@@ -54,12 +58,14 @@ pub struct Metrics {
 /// One run as its file `runs/NNNNNN.json` holds it.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CampaignRun {
+    /// The run's index in its campaign.
     pub index: u64,
     /// Each dispersion's value, in campaign order.
     pub values: Vec<Vec<f64>>,
     /// Why the run did not finish (an inadmissible draw, a failed design
     /// or integration); the campaign goes on.
     pub error: Option<String>,
+    /// What the run is judged by, where it finished.
     pub metrics: Option<Metrics>,
 }
 

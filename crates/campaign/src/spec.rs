@@ -8,17 +8,14 @@ use std::path::{Path, PathBuf};
 
 use dfacs_core::blocks::{self, Block, Kind};
 use dfacs_core::params::{DECLARED, Rule};
-use dfacs_io::controller_file::MAX_CONTROLLER_BYTES;
-use dfacs_io::input::read_text;
-use dfacs_io::loop_spec::RequirementSpec;
-use dfacs_io::params::ParamsJson;
-use dfacs_io::scenario::{MAX_SCENARIO_BYTES, Scenario};
+use dfacs_files::MAX_CONTROLLER_BYTES;
 use dfacs_run::{Format, Prepared, Resolution, Source};
+use dfacs_scenario::{MAX_SCENARIO_BYTES, ParamsJson, RequirementSpec, Scenario, read_text};
 use serde::Deserialize;
 use serde_json::Value;
 use sha2::{Digest, Sha256};
 
-use crate::CampaignError;
+use crate::error::CampaignError;
 use crate::target::{Path as TargetPath, Segment};
 
 /// Most runs a campaign may ask for.
@@ -132,18 +129,26 @@ pub struct Dispersion {
 /// each run's dispersed values are written into.
 #[derive(Clone, Debug)]
 pub struct Campaign {
+    /// The campaign's name.
     pub name: String,
+    /// The campaign file.
     pub origin: String,
+    /// Runs of the whole campaign.
     pub runs: u64,
+    /// The seed every run's draws follow from, with its index.
     pub seed: u64,
+    /// The model the LQG is designed on.
     pub design: DesignModel,
+    /// What each run disperses.
     pub dispersions: Vec<Dispersion>,
     /// SHA-256 of the campaign file's bytes and of the scenario's (with
     /// the controller file it names), hex: what identifies its folders.
     pub campaign_sha256: String,
+    /// SHA-256 of the base scenario's bytes (with its controller file), hex.
     pub scenario_sha256: String,
-    /// The base scenario's path and the folder its own paths are found from.
+    /// The base scenario's path.
     pub scenario_origin: String,
+    /// The folder the base scenario's own paths are found from.
     pub scenario_folder: PathBuf,
     /// The base scenario as a JSON document: its span replaced, and with
     /// `design = "nominal"` the base values of the dispersed parameters in

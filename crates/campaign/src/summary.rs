@@ -10,13 +10,14 @@ use std::io;
 use std::path::Path;
 
 use dfacs_core::blocks;
-use dfacs_io::AXES;
-use dfacs_io::output::{write_atomic, write_json};
+use dfacs_files::{write_atomic, write_json};
+use dfacs_plots::{AxisRuns, CampaignFigures, MetricSeries, RunAsd, write_campaign};
+use dfacs_scenario::AXES;
 use serde::Serialize;
 use statrs::distribution::{Beta, ContinuousCDF};
 
-use crate::CampaignError;
-use crate::folder::Identity;
+use crate::error::CampaignError;
+use crate::identity::Identity;
 use crate::run::CampaignRun;
 
 /// The confidence of the pass rate's interval.
@@ -197,9 +198,9 @@ fn num(v: f64) -> String {
     format!("{v:e}")
 }
 
-/// Writes `summary.csv`, `campaign.json` and the figures (`crate::figures`,
-/// the requirement's curve drawn where `requirement` gives it) into `dir`
-/// from its runs; returns the summary's lines for a terminal.
+/// Writes `summary.csv`, `campaign.json` and the figures ([`figures`],
+/// the requirement's curve drawn where it has one) into `dir` from its
+/// runs; returns the summary's lines for a terminal.
 pub fn write(
     dir: &Path,
     identity: &Identity,
@@ -329,9 +330,78 @@ pub fn write(
             .collect(),
     };
     write_json(&dir.join("campaign.json"), &summary).map_err(io_at)?;
-    let figures = crate::figures::write(dir, identity, runs)
+    let figures = figures(dir, identity, &list, &columns)
         .map_err(|e| CampaignError::Io(format!("{}: {e}", dir.display())))?;
     Ok(brief(&summary, &figures))
+}
+
+/// Writes the campaign's figures (`metrics`, every metric's empirical CDF
+/// over the finished runs against its limit; `worst-asd`, each judged
+/// axis's log-binned ASD of the runs nearest failing over all the others,
+/// against the requirement) into `dir`; returns the stems written.
+fn figures(
+    dir: &Path,
+    identity: &Identity,
+    list: &[&CampaignRun],
+    columns: &[Column],
+) -> Result<Vec<String>, dfacs_plots::PlotError> {
+    let requirement = identity.requirement.build().ok().map(|j| j.requirement);
+    let figures = CampaignFigures {
+        name: &identity.name,
+        finished: list.iter().filter(|r| r.metrics.is_some()).count(),
+        band: identity.requirement.band,
+        requirement: requirement.as_ref(),
+        metrics: columns
+            .iter()
+            .map(|c| MetricSeries {
+                name: &c.name,
+                unit: &c.unit,
+                limit: c.limit,
+                values: &c.values,
+            })
+            .collect(),
+        axes: axis_runs(list),
+        worst: WORST,
+    };
+    write_campaign(dir, &figures)
+}
+
+/// The judged axes of `list`'s finished runs (every run judges the same),
+/// each with its runs, the largest worst ratio first.
+fn axis_runs<'a>(list: &[&'a CampaignRun]) -> Vec<AxisRuns<'a>> {
+    let Some(shape) = list.iter().find_map(|r| r.metrics.as_ref()) else {
+        return Vec::new();
+    };
+    shape
+        .axes
+        .iter()
+        .enumerate()
+        .map(|(k, a)| {
+            let mut runs: Vec<RunAsd<'a>> = list
+                .iter()
+                .filter_map(|r| {
+                    let m = r.metrics.as_ref()?.axes.get(k)?;
+                    Some(RunAsd {
+                        index: r.index,
+                        worst_ratio: m.worst_ratio,
+                        pass: m.pass,
+                        frequency: &m.frequency,
+                        asd: &m.asd,
+                    })
+                })
+                .collect();
+            runs.sort_by(|a, b| {
+                b.worst_ratio
+                    .total_cmp(&a.worst_ratio)
+                    .then(a.index.cmp(&b.index))
+            });
+            AxisRuns {
+                test_mass: a.test_mass,
+                axis: a.axis,
+                runs,
+            }
+        })
+        .collect()
 }
 
 /// The summary's lines for a terminal; `figures` the stems written.
@@ -371,6 +441,7 @@ fn brief(s: &CampaignSummary<'_>, figures: &[String]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::run::{AxisMetric, Metrics};
 
     #[test]
     fn clopper_pearson_meets_its_closed_forms() {
@@ -394,6 +465,65 @@ mod tests {
         let numpy = [1.0, 1.15, 3.0, 7.4, 8.0];
         for (q, want) in PERCENTILES.iter().zip(numpy) {
             assert!((percentile(&v, *q) - want).abs() < 1e-12, "{q}");
+        }
+    }
+
+    #[test]
+    fn both_figures_are_written_and_an_unfinished_run_skipped() {
+        let axis = |ratio: f64| AxisMetric {
+            test_mass: 1,
+            axis: 0,
+            worst_ratio: ratio,
+            worst_at_hz: 1e-2,
+            pass: ratio < 1.2,
+            frequency: vec![2e-3, 5e-3, 1e-2],
+            asd: vec![3e-15 * ratio, 2e-15, 2.5e-15],
+        };
+        let run = |index: u64, metrics: Option<Metrics>| CampaignRun {
+            index,
+            values: Vec::new(),
+            error: metrics.is_none().then(|| "failed".to_owned()),
+            metrics,
+        };
+        #[allow(clippy::cast_precision_loss)]
+        let mut runs: BTreeMap<u64, CampaignRun> = (0..8)
+            .map(|i| {
+                let m = Metrics {
+                    excursion: vec![[1e-6 * (i + 1) as f64, 0.0, 0.0]],
+                    gap_share: vec![[1e-3 * (i + 1) as f64, 0.0, 0.0]],
+                    axes: vec![axis(0.8 + 0.1 * i as f64)],
+                    saturation: vec![("F_T_1".to_owned(), 0.0)],
+                    effort: Vec::new(),
+                    loop_largest_modulus: Some(0.99),
+                    requirement_met: true,
+                    pass: true,
+                };
+                (i, run(i, Some(m)))
+            })
+            .collect();
+        runs.insert(8, run(8, None));
+        let identity: Identity = serde_json::from_value(serde_json::json!({
+            "name": "test",
+            "campaign_sha256": "",
+            "scenario_sha256": "",
+            "runs": 9,
+            "dispersions": [],
+            "requirement": {"band": [1e-4, 3e-2], "test_masses": [1], "axes": ["x"]},
+            "program_version": "",
+            "model_derive_sha256": "",
+        }))
+        .unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let list: Vec<&CampaignRun> = runs.values().collect();
+        let stems = figures(dir.path(), &identity, &list, &metric_columns(&list)).unwrap();
+        assert_eq!(stems, ["metrics", "worst-asd"]);
+        for file in [
+            "metrics.png",
+            "metrics.svg",
+            "worst-asd.png",
+            "worst-asd.svg",
+        ] {
+            assert!(dir.path().join(file).is_file(), "{file}");
         }
     }
 }

@@ -10,11 +10,14 @@ use dfacs_core::{Classified, Kind};
 /// one line a user reads.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Error {
+    /// Input, failure or interrupted.
     pub kind: Kind,
+    /// The one line a user reads.
     pub message: String,
 }
 
 impl Error {
+    /// An error of `kind` saying `message`.
     pub fn new(kind: Kind, message: impl Into<String>) -> Self {
         Self {
             kind,

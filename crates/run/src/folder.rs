@@ -11,18 +11,19 @@ use dfacs_analysis::closed_loop::{BudgetReport, ComplianceReport};
 use dfacs_analysis::control::noise_budget::residual_row;
 use dfacs_core::Kind;
 use dfacs_core::state::NX;
-use dfacs_io::closed_loop::{
-    LoopRecord, write_compliance, write_controller, write_log, write_spectra,
+use dfacs_files::{
+    FileNote, LoopRecord, ModelHash, RunFolder, Status, Table, Work, model_hash, write_budget_json,
+    write_budget_npz, write_compliance, write_controller_json, write_controller_npz, write_json,
+    write_loops, write_residual, write_spectra,
 };
-use dfacs_io::controller_file;
-use dfacs_io::frequency_domain::{write_budget_json, write_budget_npz, write_loops};
-use dfacs_io::loop_spec::Judged;
-use dfacs_io::output::{FileNote, RunFolder, Status, Table, Work, model_hash, write_json};
-use dfacs_io::plots;
-use dfacs_io::scenario::{FlownLoop, Resolved};
+use dfacs_plots::{Framing, render, write_asd, write_budget, write_loops as plot_loops};
+use dfacs_scenario::{Judged, PlotSpec, RequirementSpec, Resolved};
 use serde::Serialize;
 
-use crate::{Error, Flown, Stability, Verdict};
+use crate::control::FlownLoop;
+use crate::error::Error;
+use crate::prepare::Flown;
+use crate::verdict::{Stability, Verdict};
 
 /// The program every door records: one program, whichever door.
 const PROGRAM: &str = "dfacs";
@@ -32,20 +33,27 @@ type WriteError = Box<dyn std::error::Error>;
 /// Everything `run.json` holds.
 #[derive(Serialize)]
 pub struct RunRecord<'a> {
+    /// `dfacs`.
     pub program: &'static str,
+    /// The program's version.
     pub version: &'static str,
     /// The door the run came through (`dfacs simulate`, the Python
     /// package's `dfacs.simulate`).
     pub door: &'a str,
-    pub model: dfacs_io::output::ModelHash,
+    /// The generated model the run flew.
+    pub model: ModelHash,
     /// The scenario file, or "embedded default".
     pub origin: &'a str,
+    /// How the run ended.
     pub status: Status,
     /// The flown loop's stability on the truth model.
     #[serde(rename = "loop")]
     pub stability: &'a Stability,
+    /// The scenario as resolved.
     pub scenario: &'a Resolved,
+    /// The run's work: rows, steps, evaluations, wall time.
     pub work: Work,
+    /// The verdict's warnings.
     pub warnings: &'a [String],
     /// Each file of the folder and what it holds (none for a run kept in
     /// memory).
@@ -188,16 +196,22 @@ impl Flown {
             ),
             note(
                 "*.png, *.svg",
-                &plots::figure_stems(&self.resolved.plots, self.flown.is_some()).join(", "),
+                &self
+                    .resolved
+                    .plots
+                    .figure_stems(self.flown.is_some())
+                    .join(", "),
             ),
         ];
         write_json(&folder.path("run.json"), &record)?;
-        plots::render(
+        let plots = &self.resolved.plots;
+        render(
             folder.dir(),
             history,
             &self.resolved.params,
             telemetry,
-            &self.resolved.plots,
+            &plots.figure_stems(telemetry.is_some()),
+            &framing(plots),
         )?;
         Ok(())
     }
@@ -212,21 +226,21 @@ impl Flown {
         judged: &Judged,
     ) -> Result<(), WriteError> {
         let plot_spec = &self.resolved.plots;
-        write_controller(&dir.join("controller.json"), record)?;
+        write_controller_json(&dir.join("controller.json"), record)?;
         if let Some(figures) = &record.flown {
             write_loops(&dir.join("loops.npz"), &figures.shapes)?;
-            if plots::wanted(plot_spec, "loops") {
-                plots::loops::write_plot(dir, &figures.shapes, &figures.margins, plot_spec)?;
+            if plot_spec.wants("loops") {
+                plot_loops(dir, &figures.shapes, &figures.margins, &framing(plot_spec))?;
             }
         }
-        controller_file::write_npz(
+        write_controller_npz(
             &dir.join("controller.npz"),
             &flown.controller,
             &flown.limits,
             flown.spec.computation_delay,
             &record.provenance(),
         )?;
-        write_log(&dir.join("residual.npz"), &self.residual)?;
+        write_residual(&dir.join("residual.npz"), &self.residual)?;
         let rate = 1.0 / flown.controller.ts;
         if let (Some(Ok(report)), Some(spec)) = (&verdict.compliance, &self.resolved.requirement) {
             write_compliance_files(dir, report, spec, judged, rate, plot_spec)?;
@@ -241,15 +255,15 @@ impl Flown {
 fn write_compliance_files(
     dir: &Path,
     report: &ComplianceReport,
-    spec: &dfacs_io::loop_spec::RequirementSpec,
+    spec: &RequirementSpec,
     judged: &Judged,
     rate: f64,
-    plot_spec: &dfacs_io::scenario::PlotSpec,
+    plot_spec: &PlotSpec,
 ) -> Result<(), WriteError> {
     write_compliance(&dir.join("compliance.json"), report, spec, rate)?;
     write_spectra(&dir.join("asd.csv"), report, &judged.requirement)?;
-    if plots::wanted(plot_spec, "asd") {
-        plots::asd::write_plot(dir, report, &judged.requirement, plot_spec)?;
+    if plot_spec.wants("asd") {
+        write_asd(dir, report, &judged.requirement, &framing(plot_spec))?;
     }
     Ok(())
 }
@@ -258,17 +272,33 @@ fn write_budget_files(
     dir: &Path,
     report: &BudgetReport,
     judged: &Judged,
-    plot_spec: &dfacs_io::scenario::PlotSpec,
+    plot_spec: &PlotSpec,
 ) -> Result<(), WriteError> {
     write_budget_npz(&dir.join("budget.npz"), report)?;
     write_budget_json(&dir.join("budget.json"), report)?;
-    if plots::wanted(plot_spec, "budget") {
+    if plot_spec.wants("budget") {
         let judged_rows: Vec<usize> = judged
             .axes
             .iter()
             .map(|&(test_mass, axis)| residual_row(test_mass, axis))
             .collect();
-        plots::budget::write_plot(dir, report, &judged.requirement, &judged_rows, plot_spec)?;
+        write_budget(
+            dir,
+            report,
+            &judged.requirement,
+            &judged_rows,
+            &framing(plot_spec),
+        )?;
     }
     Ok(())
+}
+
+/// How `[plots]` frames the figures.
+fn framing(spec: &PlotSpec) -> Framing {
+    Framing {
+        window: spec.window,
+        width: spec.width,
+        height: spec.height,
+        settle: spec.settle,
+    }
 }

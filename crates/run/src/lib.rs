@@ -4,8 +4,8 @@
 //!
 //! - [`Source`] -> [`Resolution`]: a scenario read within its bound,
 //!   parsed and resolved (checked against the physics);
-//! - [`Prepared`]: its control law built (an LQG designed), its size known
-//!   before any work;
+//! - [`Prepared`]: its control law built (an LQG designed: the scenario
+//!   only describes it), its size known before any work;
 //! - [`Flown`]: flown with a progress callback and a stop flag;
 //! - [`Verdict`]: judged (loop stability and margins on the truth model,
 //!   excursions, compliance with the requirement, the noise budget,
@@ -16,7 +16,15 @@
 //!
 //! Every step fails with one [`Error`], whose kind (input, failure,
 //! interrupted) each door maps to its exit status or exception.
+//!
+//! It wires the other crates and holds no format of its own: the scenario
+//! is `dfacs-scenario`'s, the files `dfacs-files`' (a controller file
+//! among them, read while the scenario resolves), the figures
+//! `dfacs-plots`', the numbers `dfacs-core`'s and `dfacs-analysis`'.
 
+#![warn(missing_docs)]
+
+mod control;
 mod error;
 mod folder;
 mod linear;
@@ -25,6 +33,7 @@ mod source;
 mod summary;
 mod verdict;
 
+pub use control::{ControlError, FlownLoop};
 pub use error::Error;
 pub use folder::RunRecord;
 pub use linear::LinearModel;

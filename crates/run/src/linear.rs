@@ -8,19 +8,24 @@ use dfacs_analysis::linear::discrete::{self, Discrete, DiscreteError};
 use dfacs_analysis::linear::modes::{self, Mode};
 use dfacs_analysis::linear::{Linearization, OperatingPoint, linearize};
 use dfacs_core::params::Params;
-use dfacs_io::linear::Sensing;
-use dfacs_io::scenario::Law;
+use dfacs_files::Sensing;
+use dfacs_scenario::Law;
 
-use crate::{Error, Resolution, Source};
+use crate::error::Error;
+use crate::source::{Resolution, Source};
 
 /// The linear model of a scenario (or of given parameters).
 pub struct LinearModel {
     /// The scenario the parameters and sensors came from (`None`: given
     /// parameters, every state an output).
     pub origin: Option<String>,
+    /// The linear model at the operating point.
     pub linearization: Linearization,
+    /// Its zero-order-hold form at the sample period.
     pub discrete: Discrete,
+    /// Its modes.
     pub modes: Vec<Mode>,
+    /// Its outputs: the scenario's sensors with their delays, or every state.
     pub sensing: Sensing,
 }
 

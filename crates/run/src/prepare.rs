@@ -11,10 +11,11 @@ use dfacs_core::simulate::{
     ControlInput, History, Outcome, Sample, SampledNoise, Simulation, simulate_until,
 };
 use dfacs_core::state::{NU, NW, NX};
-use dfacs_io::loop_spec::Judged;
-use dfacs_io::scenario::{FlownLoop, Law, Resolved, RunInputs};
+use dfacs_scenario::{Judged, Law, Resolved, RunInputs};
 
-use crate::{Error, Resolution, Source};
+use crate::control::{self, FlownLoop};
+use crate::error::Error;
+use crate::source::{Resolution, Source};
 
 /// A scenario ready to fly: resolved, its control law built.
 pub struct Prepared {
@@ -40,8 +41,11 @@ pub struct FlyOptions<'a> {
 
 /// A flown run: everything its verdict and its folder are made of.
 pub struct Flown {
+    /// The file, the text's name, or "embedded default".
     pub origin: String,
+    /// The scenario as resolved.
     pub resolved: Resolved,
+    /// The driver's outcome: the history and how it ended.
     pub outcome: Outcome,
     /// The loop behind a `[controller]`.
     pub flown: Option<FlownLoop>,
@@ -75,8 +79,7 @@ impl Prepared {
         } = resolution;
         let law = std::mem::replace(&mut inputs.law, Law::None);
         let period = law.period();
-        let (control, flown) = law
-            .into_control(&resolved.params)
+        let (control, flown) = control::build(law, &resolved.params)
             .map_err(|e| Error::of(&e).prefixed(&format!("{origin}: controller")))?;
         Ok(Self {
             origin,
@@ -98,6 +101,7 @@ impl Prepared {
         &self.origin
     }
 
+    /// The scenario as resolved.
     pub fn resolved(&self) -> &Resolved {
         &self.resolved
     }

@@ -4,14 +4,15 @@
 
 use std::path::{Path, PathBuf};
 
-use dfacs_io::input::{InputError, read_text};
-use dfacs_io::scenario::{MAX_SCENARIO_BYTES, Resolved, RunInputs, Scenario};
+use dfacs_files::read_controller;
+use dfacs_scenario::{InputError, MAX_SCENARIO_BYTES, Resolved, RunInputs, Scenario, read_text};
 
-use crate::Error;
+use crate::error::Error;
 
 /// The language of a scenario's text.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Format {
+    /// The scenario file's language.
     Toml,
     /// The TOML file's tables and keys as JSON (a Python dict, a campaign
     /// run's dispersed document).
@@ -28,9 +29,13 @@ pub enum Source<'a> {
     /// Text named `origin` in messages; the files it names are found from
     /// `folder`.
     Text {
+        /// The text.
         text: &'a str,
+        /// Its language.
         format: Format,
+        /// Its name in messages.
         origin: &'a str,
+        /// Where the files it names are found from.
         folder: &'a Path,
     },
 }
@@ -43,14 +48,16 @@ impl Source<'_> {
 }
 
 /// A scenario read and resolved: checked against the physics, the run's
-/// inputs built, its control law not yet (an LQG is designed by
-/// [`crate::Prepared`]).
+/// inputs built, its controller file read (by `dfacs-files`), its control
+/// law not yet built (an LQG is designed by [`crate::Prepared`]).
 pub struct Resolution {
     /// The file, the text's name, or "embedded default".
     pub origin: String,
     /// The scenario as written.
     pub scenario: Scenario,
+    /// The scenario as resolved.
     pub resolved: Resolved,
+    /// The driver's inputs, the control law described.
     pub inputs: RunInputs,
     /// Where the scenario's files are found from.
     pub folder: PathBuf,
@@ -61,7 +68,7 @@ impl Resolution {
     pub fn of(source: &Source<'_>) -> Result<Self, Error> {
         let (origin, scenario, folder) = read(source)?;
         let (resolved, inputs) = scenario
-            .resolve(&origin, &folder)
+            .resolve(&origin, &folder, read_controller)
             .map_err(|e| Error::input(e.to_string()))?;
         Ok(Self {
             origin,

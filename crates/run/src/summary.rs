@@ -5,11 +5,10 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use dfacs_core::state::State;
-use dfacs_io::AXES;
-use dfacs_io::plots;
-use dfacs_io::scenario::DisturbanceSpec;
+use dfacs_scenario::{AXES, DisturbanceSpec};
 
-use crate::{Flown, Verdict};
+use crate::prepare::Flown;
+use crate::verdict::Verdict;
 
 impl Flown {
     /// The summary: what was flown and how, the loop's stability first
@@ -63,7 +62,7 @@ impl Flown {
                 out,
                 "  wrote {}: history.csv, history.npz, run.json, {} (.png, .svg)",
                 dir.display(),
-                plots::figure_stems(&r.plots, r.controller.is_some()).join(", ")
+                r.plots.figure_stems(r.controller.is_some()).join(", ")
             );
         }
         out += &closed_loop_lines(verdict);

@@ -12,12 +12,12 @@ use dfacs_analysis::control::loop_model::{LoopError, closed_loop_poles};
 use dfacs_analysis::control::noise_budget::NoiseLoop;
 use dfacs_core::blocks;
 use dfacs_core::state::{NU, NW};
-use dfacs_io::closed_loop::LoopRecord;
-use dfacs_io::output::{Status, run_warnings};
-use dfacs_io::scenario::{FlownLoop, NoiseSpec};
+use dfacs_files::{LoopRecord, Status, budget_document, compliance_document, run_warnings};
+use dfacs_scenario::{AXES, NoiseSpec};
 use serde::Serialize;
 
-use crate::Flown;
+use crate::control::FlownLoop;
+use crate::prepare::Flown;
 
 /// Whether the loop flown closes stably on the truth model.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -26,17 +26,26 @@ pub enum Stability {
     /// The run flies no `[controller]`.
     NoLoop,
     /// Every closed-loop pole inside the unit circle.
-    Stable { largest_modulus: f64 },
+    Stable {
+        /// The largest pole modulus.
+        largest_modulus: f64,
+    },
     /// Poles on or outside the unit circle: the loop diverges.
     Unstable {
+        /// The largest pole modulus.
         largest_modulus: f64,
+        /// The poles on or outside the unit circle.
         poles_outside: usize,
     },
     /// Not analysed, and why (a multi-rate loop, an interrupted run).
-    NotAnalysed { why: String },
+    NotAnalysed {
+        /// Why.
+        why: String,
+    },
 }
 
 impl Stability {
+    /// Whether the loop diverges.
     pub fn is_unstable(&self) -> bool {
         matches!(self, Stability::Unstable { .. })
     }
@@ -102,6 +111,7 @@ pub enum Scope {
 /// why (a run too short for a spectrum, a loop that is not
 /// time-invariant).
 pub struct Verdict<'a> {
+    /// How the run ended.
     pub status: Status,
     /// The scenario's notes, each test mass that left its gap, an unstable
     /// loop.
@@ -109,6 +119,7 @@ pub struct Verdict<'a> {
     /// The loop flown (`controller.json`): measurements, poles and margins
     /// on the truth model, an LQG's design.
     pub loops: Option<LoopRecord<'a>>,
+    /// The loop's stability on the truth model.
     pub stability: Stability,
     /// Each test mass's largest excursion (a flown loop's).
     pub excursions: Vec<Excursion>,
@@ -284,7 +295,10 @@ fn loop_record(flown: &FlownLoop) -> Result<(LoopRecord<'_>, Stability), LoopErr
         Stability::of(t.closed_loop_poles.iter().map(|p| p.modulus))
     });
     let design = flown.design.as_ref().map(DesignRecord::new).transpose()?;
-    Ok((LoopRecord::new(flown, truth, design), stability))
+    Ok((
+        LoopRecord::new(&flown.spec, &flown.controller, &flown.limits, truth, design),
+        stability,
+    ))
 }
 
 impl Verdict<'_> {
@@ -303,15 +317,13 @@ impl Verdict<'_> {
         };
         let rate = flown.flown.as_ref().map_or(0.0, |f| 1.0 / f.controller.ts);
         let compliance = match (&self.compliance, &flown.resolved.requirement) {
-            (Some(Ok(report)), Some(spec)) => Some(to_value(
-                dfacs_io::closed_loop::compliance_document(report, spec, rate),
-            )),
+            (Some(Ok(report)), Some(spec)) => {
+                Some(to_value(compliance_document(report, spec, rate)))
+            }
             _ => None,
         };
         let budget = match &self.budget {
-            Some(Ok(report)) => Some(to_value(dfacs_io::frequency_domain::budget_document(
-                report,
-            ))),
+            Some(Ok(report)) => Some(to_value(budget_document(report))),
             _ => None,
         };
         let excursions: Vec<Value> = self
@@ -321,7 +333,7 @@ impl Verdict<'_> {
                 json!({
                     "offset": e.offset,
                     "share_of_gap": e.share_of_gap,
-                    "axis": dfacs_io::AXES[e.axis],
+                    "axis": AXES[e.axis],
                 })
             })
             .collect();
