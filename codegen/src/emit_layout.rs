@@ -691,7 +691,7 @@ pub fn provenance_module(model: &Model) -> TokenStream {
     let l = &model.layout;
     let (derive, casadi, ir) = (&l.derive_sha256, &l.casadi_version, model.ir_sha256());
     let version = crate::VERSION;
-    let format = Literal::u64_unsuffixed(crate::ir::FORMAT_VERSION);
+    let format = Literal::u64_unsuffixed(crate::envelope::FORMAT_VERSION);
     let mut files: Vec<(&str, &str)> = model
         .functions
         .iter()

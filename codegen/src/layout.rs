@@ -7,9 +7,9 @@ use std::collections::BTreeSet;
 
 use serde::Deserialize;
 
+use crate::envelope::{FORMAT_VERSION, check_format, check_provenance, constant, json_error};
 use crate::error::{Error, bail};
 use crate::ident;
-use crate::ir::{FORMAT_VERSION, check_format, check_provenance, constant, json_error};
 
 pub const FORMAT: &str = "dfacs-layout";
 

@@ -17,6 +17,7 @@ mod emit_crate;
 mod emit_fn;
 mod emit_lanes;
 mod emit_layout;
+mod envelope;
 mod format;
 mod ident;
 mod literal;
