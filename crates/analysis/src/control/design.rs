@@ -22,24 +22,18 @@
 //! measurement noise `1/(ratio w)^4`, which places an isolated loop's
 //! estimator poles at `ratio` times its control bandwidth.
 
-use core::fmt;
-
-use dfacs_core::blocks::{self, Block};
-use dfacs_core::error::Num;
-use dfacs_core::layout::names;
 use dfacs_core::params::Params;
 use dfacs_core::state::NX;
-use dfacs_core::{Classified, Kind};
 use nalgebra::{Complex, DMatrix, DVector};
 
-use super::eigenvalues;
+pub use super::design_error::DesignError;
+use super::eigen::eigenvalues;
 use super::loop_model::{SampledPlant, closed_loop_poles, design_states_model};
 use super::riccati::{RiccatiError, gain, solve_dare};
 use super::sensors::Sensors;
 use super::state_space::StateSpace;
-use crate::linear::discrete::DiscreteError;
-use crate::linear::reduction::reduced_block;
-use crate::linear::{LinearizeError, OperatingPoint, Reduction, linearize};
+pub use super::structure::{Actuator, Loop, LoopInput, Measured, Structure};
+use crate::linear::{OperatingPoint, Reduction, linearize};
 
 /// Natural frequencies the loops are designed for [rad/s].
 #[derive(Clone, Debug, PartialEq)]
@@ -86,191 +80,6 @@ pub struct LqgSpec {
     /// Estimator bandwidth over control bandwidth, per loop.
     pub estimator_ratio: f64,
     pub limits: Limits,
-}
-
-/// What a loop input is, which fixes its limit and the mass or inertia it
-/// acts on.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Actuator {
-    ThrustForce,
-    ThrustTorque,
-    ElectrostaticForce,
-    ElectrostaticTorque,
-    OaTorque,
-}
-
-/// What loop a measured coordinate closes, which fixes its bandwidth.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Loop {
-    DragFree,
-    SpacecraftAttitude,
-    Suspension,
-    TmAttitude,
-    Oa,
-}
-
-/// One entry of u the loops drive.
-#[derive(Clone, Debug, PartialEq)]
-pub struct LoopInput {
-    /// Its index in u.
-    pub index: usize,
-    pub actuator: Actuator,
-    /// The mass or inertia it acts on [kg or kg m^2]: it scales the input to
-    /// an acceleration.
-    pub inertia: f64,
-}
-
-/// One measured coordinate.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Measured {
-    /// Its index in the design state.
-    pub index: usize,
-    pub closes: Loop,
-}
-
-/// The design's structure, found in the generated layout: the design
-/// states, the loop inputs and the measured coordinates.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Structure {
-    /// The reduced states of the design model, in order: all but the
-    /// spacecraft orbit (r_s, v_s).
-    pub states: Vec<usize>,
-    /// The entries of u the loops drive, in u order (all but TM_1's
-    /// electrostatic force: TM_1 flies free in translation).
-    pub inputs: Vec<LoopInput>,
-    /// The measured coordinates, in design-state order: the spacecraft
-    /// attitude in FRF, each test mass's position and attitude in its
-    /// housing, each OA angle.
-    pub measured: Vec<Measured>,
-}
-
-/// A block's member key and instance, or its name and no instance.
-fn role(block: &Block) -> (&'static str, Option<usize>) {
-    (blocks::key(block), block.member.map(|m| m.instance))
-}
-
-impl Structure {
-    /// The structure of the loops for the parameters `p` (the inertias).
-    pub fn of(p: &Params<f64>) -> Self {
-        let diagonal = |m: &[[f64; 3]; 3], k: usize| m[k % 3][k % 3];
-        let mut inputs = Vec::new();
-        for block in &blocks::U {
-            let loop_input = |k: usize| -> Option<(Actuator, f64)> {
-                Some(match role(block) {
-                    ("F_T", None) => (Actuator::ThrustForce, p.m_s),
-                    ("M_T", None) => (Actuator::ThrustTorque, diagonal(&p.j_s, k)),
-                    ("F_E", Some(i)) if i > 1 => (Actuator::ElectrostaticForce, p.m_m),
-                    ("M_E", Some(_)) => (Actuator::ElectrostaticTorque, diagonal(&p.j_m, k)),
-                    ("tau", Some(i)) => (Actuator::OaTorque, p.assemblies.get(i - 1)?.j_oa[2][2]),
-                    _ => return None,
-                })
-            };
-            for k in 0..block.len {
-                if let Some((actuator, inertia)) = loop_input(k) {
-                    inputs.push(LoopInput {
-                        index: block.start + k,
-                        actuator,
-                        inertia,
-                    });
-                }
-            }
-        }
-        let mut states = Vec::new();
-        let mut measured = Vec::new();
-        for block in &blocks::X {
-            let Some(reduced) = reduced_block(block) else {
-                continue;
-            };
-            let closes = match role(block) {
-                ("r_s" | "v_s", None) => continue,
-                ("q_s", None) => Some(Loop::SpacecraftAttitude),
-                ("r_M", Some(1)) => Some(Loop::DragFree),
-                ("r_M", Some(_)) => Some(Loop::Suspension),
-                ("q_M", Some(_)) => Some(Loop::TmAttitude),
-                ("zeta", Some(_)) => Some(Loop::Oa),
-                _ => None,
-            };
-            for r in reduced.range {
-                if let Some(closes) = closes {
-                    measured.push(Measured {
-                        index: states.len(),
-                        closes,
-                    });
-                }
-                states.push(r);
-            }
-        }
-        Self {
-            states,
-            inputs,
-            measured,
-        }
-    }
-
-    /// The names of the loop inputs, in order.
-    pub fn input_names(&self) -> Vec<String> {
-        self.inputs
-            .iter()
-            .map(|i| blocks::entry_name(&names::U, i.index))
-            .collect()
-    }
-}
-
-/// Why no controller was designed.
-#[derive(Clone, Debug, PartialEq)]
-pub enum DesignError {
-    /// A setting is not a positive finite number.
-    Setting {
-        field: &'static str,
-        value: f64,
-    },
-    Linearize(LinearizeError),
-    Discrete(DiscreteError),
-    /// The regulator or the estimator equation.
-    Riccati {
-        problem: &'static str,
-        error: RiccatiError,
-    },
-    /// The closed loop has a pole on or outside the unit circle.
-    Unstable {
-        largest_modulus: f64,
-    },
-    /// The eigenvalue iteration failed.
-    Eigen,
-}
-
-impl fmt::Display for DesignError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            DesignError::Setting { field, value } => {
-                write!(
-                    f,
-                    "{field} must be positive and finite, got {}",
-                    Num(*value)
-                )
-            }
-            DesignError::Linearize(e) => write!(f, "linearisation: {e}"),
-            DesignError::Discrete(e) => write!(f, "discretisation: {e}"),
-            DesignError::Riccati { problem, error } => write!(f, "{problem}: {error}"),
-            DesignError::Unstable { largest_modulus } => write!(
-                f,
-                "the designed closed loop is unstable (a pole of modulus {largest_modulus})"
-            ),
-            DesignError::Eigen => write!(f, "the closed-loop eigenvalues did not converge"),
-        }
-    }
-}
-
-impl std::error::Error for DesignError {}
-
-impl Classified for DesignError {
-    fn kind(&self) -> Kind {
-        match self {
-            DesignError::Setting { .. } | DesignError::Unstable { .. } => Kind::Input,
-            DesignError::Linearize(e) => e.kind(),
-            _ => Kind::Failure,
-        }
-    }
 }
 
 /// A designed LQG controller.

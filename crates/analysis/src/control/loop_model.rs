@@ -18,10 +18,11 @@ use dfacs_core::params::Params;
 use dfacs_core::state::NU;
 use nalgebra::{Complex, DMatrix, DVector};
 
-use super::design::{DesignError, Structure};
-use super::eigenvalues;
+use super::design_error::DesignError;
+use super::eigen::eigenvalues;
 use super::sensors::Sensors;
 use super::state_space::StateSpace;
+use super::structure::Structure;
 use crate::linear::discrete::zoh;
 use crate::linear::{Affine, OperatingPoint, Signal, linearize};
 

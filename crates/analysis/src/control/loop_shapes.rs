@@ -15,7 +15,7 @@
 
 use nalgebra::{Complex, DMatrix};
 
-use super::eigenvalues;
+use super::eigen::eigenvalues;
 use super::loop_model::{LoopError, SampledPlant, read_by};
 use super::state_space::StateSpace;
 

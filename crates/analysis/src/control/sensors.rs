@@ -13,7 +13,7 @@ use dfacs_core::blocks::signal_name;
 use dfacs_core::shaped_noise::AsdTable;
 use nalgebra::DMatrix;
 
-use super::design::Structure;
+use super::structure::Structure;
 use crate::linear::Signal;
 use crate::linear::reduction::{reduced_blocks, reduced_states};
 
