@@ -2,7 +2,7 @@
 //! the coefficients of their DOP853). Without dense output: steps land on
 //! the output times.
 
-use super::adaptive::{Adaptive, Attempt, Pair};
+use super::pair::{Adaptive, Attempt, Pair};
 use super::{OdeSystem, combine};
 use crate::scalar::Real;
 

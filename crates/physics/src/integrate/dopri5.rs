@@ -1,7 +1,7 @@
 //! Dormand-Prince 5(4) (Dormand & Prince 1980) with Hairer's 4th-order
 //! continuous extension (DOPRI5's CONTD5).
 
-use super::adaptive::{Adaptive, Attempt, Pair};
+use super::pair::{Adaptive, Attempt, Pair};
 use super::{OdeSystem, combine};
 use crate::scalar::Real;
 

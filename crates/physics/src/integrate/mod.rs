@@ -9,11 +9,13 @@
 mod adaptive;
 mod dop853;
 mod dopri5;
+mod pair;
 mod rk4;
 
 use std::fmt;
 
-pub use adaptive::{Adaptive, Method, integrate_adaptive};
+pub use adaptive::{Method, integrate_adaptive};
+pub use pair::Adaptive;
 pub use rk4::{integrate_rk4, rk4_step};
 
 use crate::error::{Classified, Kind, Num};
