@@ -75,7 +75,7 @@ impl Failure {
         match self.kind {
             Kind::Input => BAD_INPUT,
             Kind::Failure => 1,
-            Kind::Interrupted => crate::signals::received()
+            Kind::Interrupted => crate::stop_flags::received()
                 .and_then(|s| u8::try_from(128 + s).ok())
                 .unwrap_or(INTERRUPTED),
         }

@@ -11,6 +11,7 @@ mod progress;
 mod rhs;
 mod signals;
 mod simulate;
+mod stop_flags;
 mod validate;
 
 use std::io::{self, Write};

@@ -5,20 +5,15 @@
 //! marker). A signal inherited as ignored stays ignored: a script's `cmd &`
 //! ignores SIGINT, `nohup` ignores SIGHUP, and both mean it.
 
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::atomic::AtomicBool;
 
 use signal_hook::consts::signal::{SIGHUP, SIGINT, SIGQUIT, SIGTERM};
 
 use crate::failure::Failure;
+use crate::stop_flags::{RECEIVED, STOP};
 
 /// The signals that stop a run.
 const STOPPING: [i32; 4] = [SIGINT, SIGTERM, SIGHUP, SIGQUIT];
-
-/// Set by the first stopping signal: the run stops after its current step.
-static STOP: AtomicBool = AtomicBool::new(false);
-
-/// The last stopping signal received, 0 before any.
-static RECEIVED: AtomicUsize = AtomicUsize::new(0);
 
 /// Installs the handlers of the signals not inherited as ignored; returns
 /// the flag a run polls.
@@ -40,13 +35,6 @@ pub fn install() -> Result<&'static AtomicBool, Failure> {
             })?;
     }
     Ok(&STOP)
-}
-
-/// The stopping signal received, if any.
-pub fn received() -> Option<i32> {
-    i32::try_from(RECEIVED.load(Ordering::SeqCst))
-        .ok()
-        .filter(|s| *s != 0)
 }
 
 /// The stopping signals this process inherited as ignored, from the
