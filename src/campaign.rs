@@ -167,5 +167,5 @@ fn finish(
             done.done
         );
     }
-    crate::print(&out)
+    crate::stdout::print(&out)
 }

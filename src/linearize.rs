@@ -60,7 +60,7 @@ pub fn run(args: &LinearizeArgs) -> Result<(), Failure> {
     if args.quiet {
         return Ok(());
     }
-    crate::print(&report.to_string())
+    crate::stdout::print(&report.to_string())
 }
 
 fn compute(args: &LinearizeArgs) -> Result<Report, Failure> {

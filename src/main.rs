@@ -11,15 +11,13 @@ mod progress;
 mod rhs;
 mod signals;
 mod simulate;
+mod stdout;
 mod stop_flags;
 mod validate;
 
-use std::io::{self, Write};
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
-
-use crate::failure::Failure;
 
 #[derive(Parser)]
 #[command(
@@ -64,7 +62,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Rhs => rhs::run(),
-        Command::Nominal => print(&nominal::table(&dfacs_core::params::Params::taiji())),
+        Command::Nominal => stdout::print(&nominal::table(&dfacs_core::params::Params::taiji())),
         Command::Simulate(args) => simulate::run(&args),
         Command::Scenario(args) => simulate::scenario(&args),
         Command::Validate(args) => validate::run(&args),
@@ -77,18 +75,5 @@ fn main() -> ExitCode {
             failure::report("error", &e.message);
             ExitCode::from(e.exit_code())
         }
-    }
-}
-
-/// Writes a command's output to stdout. A closed stdout (`| head`) ends
-/// the output quietly, as in ripgrep: whatever the command wrote to files
-/// is written, and the exit status is the command's own.
-pub fn print(text: &str) -> Result<(), Failure> {
-    let mut out = io::stdout().lock();
-    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
-        Err(e) if e.kind() != io::ErrorKind::BrokenPipe => {
-            Err(Failure::failed(format!("cannot write stdout: {e}")))
-        }
-        _ => Ok(()),
     }
 }

@@ -13,5 +13,5 @@ pub fn run() -> Result<(), Failure> {
     for w in &evaluation.warnings {
         report("warning", w);
     }
-    crate::print(&format!("{}\n", evaluation.json))
+    crate::stdout::print(&format!("{}\n", evaluation.json))
 }

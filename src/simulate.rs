@@ -55,7 +55,7 @@ pub struct ScenarioArgs {
 /// `dfacs scenario --print-default | --check SCENARIO`.
 pub fn scenario(args: &ScenarioArgs) -> Result<(), Failure> {
     let Some(path) = &args.check else {
-        return crate::print(TAIJI_DEFAULT_TOML);
+        return crate::stdout::print(TAIJI_DEFAULT_TOML);
     };
     let ready = Prepared::new(&Source::File(path)).map_err(|e| Failure::of(&e))?;
     let resolved = ready.resolved();
@@ -63,7 +63,7 @@ pub fn scenario(args: &ScenarioArgs) -> Result<(), Failure> {
     let samples = ready
         .period()
         .map_or(0.0, |p| (resolved.span / p).floor() + 1.0);
-    crate::print(&format!(
+    crate::stdout::print(&format!(
         "{}: valid; {rows} output rows, {samples} control samples\n",
         ready.origin()
     ))
@@ -110,7 +110,7 @@ pub fn run(args: &SimulateArgs) -> Result<(), Failure> {
     }
     written.map_err(|e| Failure::of(&e))?;
     if !args.quiet {
-        crate::print(&flown.summary(&verdict, Some(&dir)))?;
+        crate::stdout::print(&flown.summary(&verdict, Some(&dir)))?;
     }
     if args.fail_on_violation && verdict.violated() {
         let (why, file) = if verdict.stability.is_unstable() {

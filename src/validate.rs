@@ -93,5 +93,5 @@ pub fn run(args: &ValidateArgs) -> Result<(), Failure> {
         .map_err(|e| Failure::failed(format!("cannot write {e}")))?;
         report.push_str(&format!("figures written to {}\n", path.display()));
     }
-    crate::print(&report)
+    crate::stdout::print(&report)
 }
