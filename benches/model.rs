@@ -1,6 +1,6 @@
 //! Time per call of each model function, every implementation in the same
 //! process, on the same inputs and in the same rounds: the generated Rust,
-//! CasADi's own C of the same CasADi Functions (`bench/casadi-c`, compiled
+//! CasADi's own C of the same CasADi Functions (`peers/casadi-c`, compiled
 //! for the CPU the Rust is built for), the generated Rust through its C ABI,
 //! the hand-written reference in f64, the reference's Jacobians by dual
 //! numbers, central differences of the generated rhs, and the batched rhs

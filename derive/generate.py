@@ -1,6 +1,6 @@
 """Regenerates the model: writes the layout and derives f and its exact Jacobians into
 generated/ir/, then runs codegen, which emits generated/layout/ and generated/model/;
-also writes CasADi's own C for the same functions into bench/casadi-c/c/ (benchmarks only).
+also writes CasADi's own C for the same functions into peers/casadi-c/c/ (benchmarks only).
 
 Usage: python3 derive/generate.py
 
@@ -23,7 +23,7 @@ DERIVE_DIR = Path(__file__).resolve().parent
 ROOT = DERIVE_DIR.parent
 IR_DIR = ROOT / "generated" / "ir"
 # CasADi's own C for the same functions, for the side-by-side benchmarks only.
-CASADI_C_DIR = ROOT / "bench" / "casadi-c" / "c"
+CASADI_C_DIR = ROOT / "peers" / "casadi-c" / "c"
 CASADI_C_PREFIX = "casadi_c_"
 CASADI_VERSION = "3.8.2"
 # The functions that also get a batched form (dfacs-generated's `batch`

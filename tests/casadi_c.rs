@@ -1,4 +1,4 @@
-//! CasADi's own C (bench/casadi-c, gcc -O3 for the Rust build's CPU) against the
+//! CasADi's own C (peers/casadi-c, gcc -O3 for the Rust build's CPU) against the
 //! generated Rust: the same CasADi functions through two compilers. gcc
 //! contracts multiply-adds and rustc does not, so they agree to rounding,
 //! amplified where the model cancels, not bit for bit.
