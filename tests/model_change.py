@@ -125,7 +125,7 @@ def check_reordered(tree, target, env):
     if x[0] != "q_s" or x.index("r_M2") > x.index("r_M1"):
         sys.exit(f"the reordering did not take: x = {x}")
     # The documentation's examples are written in the default layout (the
-    # README's `dfacs rhs` state vector): tests/documentation.rs still checks
+    # README's `dfacs rhs` state vector): tests/interfaces/documentation.rs still checks
     # their markers here, but runs them in the default layout alone.
     run(["cargo", "test", "--workspace", "--release", "--", "--skip", "docs_run_"], tree, env=env)
 

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Reference values for tests/double_double.rs, independent of the Rust code.
+"""Reference values for crates/physics/tests/double_double.rs, independent of the Rust code.
 
 Requires Python >= 3.9 and mpmath 1.3.0 (``python3 -m pip install mpmath==1.3.0``).
 

@@ -1,5 +1,5 @@
 % Reads DIR/linear.mat through dfacs_ss.m and prints what the model holds,
-% one fact a line, for tests/octave.rs to compare with `dfacs linearize`:
+% one fact a line, for tests/interfaces/octave.rs to compare with `dfacs linearize`:
 % its names, groups and poles. Run as: octave --eval "check_linear('DIR')".
 function check_linear(dir)
   pkg load control;

@@ -1,7 +1,7 @@
 //! `dfacs rhs` end to end: the JSON schema, agreement of both models with the
 //! 50-digit vectors through the program, and one test per class of bad input.
 
-mod common;
+use crate::common;
 
 use common::{assert_refusal, load_vectors, max_block_scaled_error};
 use dfacs_core::layout::index::x as at;

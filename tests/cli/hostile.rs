@@ -5,7 +5,7 @@
 //! Each test states a rule; the reproductions of the issue "Nothing lost,
 //! nothing unbounded" are instances of it.
 
-mod common;
+use crate::common;
 
 use std::fs;
 use std::io::Write;

@@ -4,7 +4,7 @@
 //! quaternions unit at every output, and every directional derivative of f
 //! equals the generated Jacobians applied to the direction.
 
-mod common;
+use dfacs_test_support as common;
 
 use common::random::{Point, points};
 use common::round_trip_error;

@@ -3,7 +3,7 @@
 //! pressure has its closed form and direction, a free test mass follows f,
 //! a test mass leaving its gap is reported, and a failed run is marked.
 
-mod common;
+use crate::common;
 
 use common::{dfacs, path};
 

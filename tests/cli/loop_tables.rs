@@ -5,12 +5,12 @@
 use std::path::Path;
 use std::process::Command;
 
-mod common;
+use crate::common;
 
 use common::closed_loop_with;
 
 const DFACS: &str = env!("CARGO_BIN_EXE_dfacs");
-const SHIPPED: &str = include_str!("../scenarios/taiji-closed-loop.toml");
+const SHIPPED: &str = include_str!("../../scenarios/taiji-closed-loop.toml");
 
 /// (what the shipped text has, what it is replaced by, the field named).
 const CASES: &[(&str, &str, &str)] = &[
@@ -120,7 +120,7 @@ fn refused(path: &Path, case: &str) -> String {
 /// The closed-loop tables without a `[controller]` are refused, named.
 #[test]
 fn loop_tables_without_a_controller_are_refused() {
-    let default = include_str!("../scenarios/taiji-default.toml");
+    let default = include_str!("../../scenarios/taiji-default.toml");
     let dir = tempfile::tempdir().expect("a temporary folder");
     for (k, (table, field)) in [
         ("[[sensor]]\nname = \"s\"\nreads = [\"r_M1_1\"]\n", "sensor"),

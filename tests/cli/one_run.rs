@@ -2,7 +2,7 @@
 //! the campaign, the tests) goes through the run library (`dfacs-run`)
 //! from a scenario to a judged run, and its errors keep their kind.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 
@@ -75,7 +75,7 @@ fn no_door_sets_up_or_judges_a_run_by_hand() {
 #[test]
 fn a_failed_riccati_design_exits_1_with_its_message() {
     let dir = tempfile::tempdir().expect("a temporary folder");
-    let scenario = include_str!("../scenarios/taiji-closed-loop.toml")
+    let scenario = include_str!("../../scenarios/taiji-closed-loop.toml")
         .replace("span = 86400.0", "span = 10.0")
         .replace("estimator_ratio = 3.0 ", "estimator_ratio = 1e-9 ");
     let file = dir.path().join("slow-estimator.toml");
@@ -111,7 +111,7 @@ fn an_unstable_loop_is_loud() {
     let dir = tempfile::tempdir().expect("a temporary folder");
     let d = dir.path();
     let lqg = common::closed_loop_with(
-        &include_str!("../scenarios/taiji-closed-loop.toml")
+        &include_str!("../../scenarios/taiji-closed-loop.toml")
             .split("[controller]")
             .nth(1)
             .and_then(|rest| rest.split("# What the controller measures").next())

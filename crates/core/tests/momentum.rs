@@ -7,7 +7,7 @@
 //! integrator's tolerance and the rounding of the f64 loads; both bounds
 //! are derived below, not fitted.
 
-mod common;
+use dfacs_test_support as common;
 
 use common::random::{Point, points};
 use common::range;

@@ -16,7 +16,7 @@
 use std::path::Path;
 use std::process::{Child, Command, Stdio};
 
-mod common;
+use crate::common;
 
 use common::{closed_loop_with, simulate_into};
 

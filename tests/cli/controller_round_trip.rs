@@ -5,11 +5,11 @@
 //! written by scipy with the names as a cell array of char (inputs and
 //! states) and a char matrix (outputs).
 
-mod common;
+use crate::common;
 
 use common::{closed_loop_with, npz_arrays as arrays, python, simulate_into};
 
-const SHIPPED: &str = include_str!("../scenarios/taiji-closed-loop.toml");
+const SHIPPED: &str = include_str!("../../scenarios/taiji-closed-loop.toml");
 
 /// `controller.npz` in the folder on stdin as `controller.mat`.
 const TO_MAT: &str = r#"

@@ -4,9 +4,9 @@
 //! that breaks the requirement shows in the pass rate; what cannot be one
 //! campaign's folder is refused. (The Dask path is checked against the
 //! same runs in python/tests/test_campaign.py, the Slurm array job in
-//! tests/slurm.rs.)
+//! tests/interfaces/slurm.rs.)
 
-mod common;
+use crate::common;
 
 use std::collections::BTreeMap;
 use std::fs;
@@ -305,7 +305,7 @@ fn a_changed_controller_file_is_another_campaign() {
     let d = tmp.path();
     // An LQG written out by a short run, then flown from its file.
     let lqg = |drag_free: &str, out: &str| {
-        let shipped = include_str!("../scenarios/taiji-closed-loop.toml")
+        let shipped = include_str!("../../scenarios/taiji-closed-loop.toml")
             .replace("span = 86400.0", "span = 60.0")
             .replace("drag_free = 2.0", drag_free);
         fs::write(d.join("lqg.toml"), shipped).expect("written");

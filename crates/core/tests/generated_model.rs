@@ -2,7 +2,7 @@
 //! 50-digit vectors, dual-number and finite-difference Jacobians, and the
 //! physics of the nominal formation.
 
-mod common;
+use dfacs_test_support as common;
 
 use common::finite_difference::{central_differences, compare};
 use common::random::{Regime, points};

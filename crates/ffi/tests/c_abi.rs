@@ -5,7 +5,7 @@
 //! vectors to the usual block-scaled 1e-12 and equal the in-process Rust
 //! bit for bit. Under `CI=true` a missing C compiler fails the test.
 
-mod common;
+use dfacs_test_support as common;
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -38,7 +38,7 @@ fn compile(name: &str, dir: &Path) -> Option<PathBuf> {
         eprintln!("skipped: no C compiler ({cc})");
         return None;
     }
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
     let exe = dir.join(name);
     let out = Command::new(&cc)
         .arg("-std=c11")

@@ -1,7 +1,7 @@
 //! Welch spectra agree with `scipy.signal.welch` on the same samples
 //! (periodic Hann, half overlap, constant detrend, density scaling).
 
-mod common;
+use dfacs_test_support as common;
 
 use dfacs_analysis::spectrum::welch;
 use rand::{Rng, SeedableRng};

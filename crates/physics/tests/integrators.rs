@@ -1,7 +1,7 @@
 //! The integrators against closed-form solutions: RK4's order, the adaptive
 //! pairs' accuracy and dense output on a Kepler orbit, and clean faults.
 
-use dfacs_core::integrate::{
+use dfacs_physics::integrate::{
     Adaptive, IntegrationError, Method, OdeSystem, integrate_adaptive, integrate_rk4,
 };
 

@@ -3,7 +3,7 @@
 //! derivative of the transformed absolute flow (the instantaneous residual
 //! that the paper only infers from propagation).
 
-mod common;
+use dfacs_test_support as common;
 
 use common::NB;
 use common::dual::Dual;

@@ -4,15 +4,16 @@
 //! and far from the operating point, t and p shared; and they allocate
 //! nothing.
 
-#[path = "common/allocations.rs"]
-mod allocations;
-mod common;
+#[global_allocator]
+static GLOBAL: dfacs_test_support::allocations::Counting =
+    dfacs_test_support::allocations::Counting;
+use dfacs_test_support as common;
 
-use allocations::allocations_during;
 use common::random::points;
 use dfacs_core::state::{NU, NW, NX};
 use dfacs_generated::batch::{self, Lanes, Width};
 use dfacs_generated::{self as generated};
+use dfacs_test_support::allocations::allocations_during;
 use generated::rhs_and_jacobians as fused;
 
 /// Random points per lane count; a batch shares t and p, so each batch

@@ -7,16 +7,16 @@
 //! The error of a result is measured exactly: the expected value is a
 //! triple-double (about 2^-159 relative), and `got - expected` is summed as
 //! a floating-point expansion (Shewchuk), independently of the type tested.
-//! `cargo test --release --test double_double -- --nocapture` prints the
+//! `cargo test --release -p dfacs-physics --test double_double -- --nocapture` prints the
 //! worst error per operation, also in units of `u^2 = 2^-106`.
 
-use dfacs_core::Real;
-use dfacs_core::double_double::DoubleDouble as DD;
+use dfacs_physics::Real;
+use dfacs_physics::double_double::DoubleDouble as DD;
 use serde::Deserialize;
 
 const PATH: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
-    "/tests/data/double-double-reference.json"
+    "/../../tests/data/double-double-reference.json"
 );
 
 /// 2^-103: 31 significant digits, the acceptance bound of every operation.

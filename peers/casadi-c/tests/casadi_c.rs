@@ -3,7 +3,7 @@
 //! contracts multiply-adds and rustc does not, so they agree to rounding,
 //! amplified where the model cancels, not bit for bit.
 
-mod common;
+use dfacs_test_support as common;
 
 use common::fused::{Bounds, Fused, agreement};
 use common::random::points;
@@ -11,7 +11,7 @@ use dfacs_casadi_c::CasadiC;
 use dfacs_generated as generated;
 
 /// The bounds of the generated-against-reference tests
-/// (tests/generated_model.rs): f per state block, Jacobians per row block
+/// (crates/core/tests/generated_model.rs): f per state block, Jacobians per row block
 /// and column with a floor of 1e-12 of the row block's largest entry.
 const BOUNDS: Bounds = Bounds {
     rhs: 1e-12,

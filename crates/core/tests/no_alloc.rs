@@ -3,10 +3,10 @@
 //! function run, nor while each integrator takes one step of the generated
 //! model.
 
-#[path = "common/allocations.rs"]
-mod allocations;
+#[global_allocator]
+static GLOBAL: dfacs_test_support::allocations::Counting =
+    dfacs_test_support::allocations::Counting;
 
-use allocations::allocations_during;
 use dfacs_core::blocks;
 use dfacs_core::inputs::ConstantInputs;
 use dfacs_core::integrate::{Adaptive, Method, integrate_adaptive, integrate_rk4};
@@ -15,6 +15,7 @@ use dfacs_core::plant::Plant;
 use dfacs_core::state::{NU, NW, NX, nominal};
 use dfacs_generated as generated;
 use dfacs_io::scenario::default_atol;
+use dfacs_test_support::allocations::allocations_during;
 
 #[test]
 fn generated_functions_do_not_allocate() {

@@ -1,11 +1,17 @@
-//! A counting global allocator, for the tests that prove code allocates
-//! nothing: included by `#[path]` into those tests only, so that no other
-//! test binary runs on it.
+//! A counting allocator, for the tests that prove code allocates nothing.
+//! Only a test binary that declares it its global allocator runs on it:
+//!
+//! ```ignore
+//! #[global_allocator]
+//! static GLOBAL: dfacs_test_support::allocations::Counting =
+//!     dfacs_test_support::allocations::Counting;
+//! ```
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
-struct Counting;
+/// Defers to the system allocator and counts this thread's allocations.
+pub struct Counting;
 
 thread_local! {
     static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
@@ -28,10 +34,8 @@ unsafe impl GlobalAlloc for Counting {
     }
 }
 
-#[global_allocator]
-static GLOBAL: Counting = Counting;
-
-/// How many allocations this thread makes while `f` runs.
+/// How many allocations this thread makes while `f` runs (zero unless
+/// [`Counting`] is the global allocator).
 pub fn allocations_during(f: impl FnOnce()) -> usize {
     let before = ALLOCATIONS.with(Cell::get);
     f();

@@ -2,7 +2,7 @@
 //! numpy and scipy (Python) and compared bit for bit with the model computed
 //! here, a scenario's parameters, and one test per class of bad input.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 use std::process::Command;

@@ -7,13 +7,13 @@
 //! calls the platform's math library as CasADi does (the `std` feature,
 //! `dfacs_generated::PLATFORM_MATH`) and rounds each operation (no
 //! `FUSED_MULTIPLY_ADD`), every bit agrees:
-//! `cargo test --release --features dfacs-generated/std --test casadi_evaluation`.
+//! `cargo test --release -p dfacs-core --features dfacs-generated/std --test casadi_evaluation`.
 //! The default build's `libm` sine and cosine are a different
 //! implementation, an ulp away from glibc's at some arguments, and FMA
 //! rounds multiply-adds once: there the results agree to rounding (the
 //! bounds below).
 
-mod common;
+use dfacs_test_support as common;
 
 use common::fused::{Bounds, Fused, agreement};
 use common::random::points;
@@ -27,7 +27,7 @@ const RANDOM_POINTS: usize = 1000;
 /// Bounds of a build that rounds otherwise than CasADi's evaluation (libm's
 /// sine and cosine, one rounding per multiply-add): f to 1e-13 of each
 /// block; the Jacobians, whose entries cancel more, to the bounds that
-/// tests/casadi_c.rs sets gcc's contracted C (1e-10 of each column with a
+/// peers/casadi-c/tests/casadi_c.rs sets gcc's contracted C (1e-10 of each column with a
 /// floor of 1e-12 of the row block; the default build's worst here is
 /// 8.5e-13).
 const BOUNDS: Bounds = Bounds {
@@ -91,7 +91,7 @@ fn all_points() -> Vec<Point> {
 /// nonzero's bits.
 fn casadi_evaluation(points: &[Point]) -> serde_json::Map<String, Value> {
     let request = json!({
-        "derive": concat!(env!("CARGO_MANIFEST_DIR"), "/derive"),
+        "derive": concat!(env!("CARGO_MANIFEST_DIR"), "/../../derive"),
         "points": points.iter().map(|pt| json!({
             "t": pt.t, "x": pt.x.to_vec(), "u": pt.u.to_vec(), "w": pt.w.to_vec(),
             "p": pt.p.to_vec(),

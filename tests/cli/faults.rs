@@ -4,7 +4,7 @@
 //! created (refused before the run), and an interrupt (SIGINT), after which
 //! the folder is marked incomplete and no file looks whole.
 
-mod common;
+use crate::common;
 
 use common::{default_atols, dfacs, path};
 

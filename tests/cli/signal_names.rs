@@ -6,7 +6,7 @@
 //! of the previous release, which spelt its names `F_T.1`, still flies, the
 //! same as its underscore form, bit for bit.
 
-mod common;
+use crate::common;
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -16,7 +16,7 @@ use dfacs_core::layout::names;
 
 use common::{closed_loop_with, dfacs_ok, path, python, simulate_into};
 
-const SHIPPED: &str = include_str!("../scenarios/taiji-closed-loop.toml");
+const SHIPPED: &str = include_str!("../../scenarios/taiji-closed-loop.toml");
 
 /// Every name list of the folders given on stdin (one per line): for each
 /// `.npz` there, each `*_names` array, and history.csv's header as `csv`.

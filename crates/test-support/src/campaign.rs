@@ -9,8 +9,8 @@ use super::path;
 /// The shipped one-hour campaign with `runs` runs and its scenario found
 /// from this checkout, `edit` applied to its text, written into `dir`.
 pub fn campaign_in(dir: &Path, runs: u64, edit: impl Fn(String) -> String) -> PathBuf {
-    let shipped = include_str!("../../campaigns/taiji-closed-loop-hour.toml");
-    let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/taiji-closed-loop.toml");
+    let shipped = include_str!("../../../campaigns/taiji-closed-loop-hour.toml");
+    let scenario = super::root().join("scenarios/taiji-closed-loop.toml");
     let text = shipped
         .replace("runs = 200", &format!("runs = {runs}"))
         .replace(

@@ -6,7 +6,7 @@
 //! (`tests/slurm/install.sh`) the test says it skipped, and fails under
 //! `CI=true`.
 
-mod common;
+use crate::common;
 
 use std::fs;
 use std::path::{Path, PathBuf};

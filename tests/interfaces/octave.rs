@@ -2,11 +2,11 @@
 //! `dfacs_ss.m` it writes beside it: the `ss` has the signal names of the
 //! states, inputs and outputs, the input groups, the program and model
 //! provenance, and the poles of the linear model (paired with
-//! `linear.json`'s eigenvalues; tests/documentation.rs runs the README's
+//! `linear.json`'s eigenvalues; tests/interfaces/documentation.rs runs the README's
 //! example). Needs `octave` and `octave-control`
 //! (Debian); under `CI=true` a missing Octave fails the test.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 use std::process::Command;

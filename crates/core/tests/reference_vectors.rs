@@ -1,7 +1,7 @@
 //! The reference model against the independent 50-digit test vectors, its
 //! dual-number Jacobians against central differences, and the Taiji default.
 
-mod common;
+use dfacs_test_support as common;
 
 use common::finite_difference::{ROUNDING, central_differences, compare};
 use common::{block_scaled_errors, load_vectors, max_block_scaled_error, range};

@@ -1,0 +1,16 @@
+//! The `dfacs` program end to end, in one test binary (one link step):
+//! each module is one command's or one concern's tests.
+
+#[path = "../common/mod.rs"]
+mod common;
+
+mod campaign;
+mod cli_linearize;
+mod cli_rhs;
+mod controller_round_trip;
+mod faults;
+mod hostile;
+mod loop_tables;
+mod one_run;
+mod signal_names;
+mod simulate;
