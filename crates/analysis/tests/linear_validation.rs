@@ -3,6 +3,10 @@
 //! dynamics, the discrete form against integration with held inputs, and
 //! the linear prediction of perturbed nonlinear runs, whose error shrinks
 //! as the square of the perturbation.
+#![allow(
+    clippy::expect_used,
+    reason = "a test fails by panicking, with what broke"
+)]
 
 use dfacs_analysis::linear::discrete::zoh;
 use dfacs_analysis::linear::reduction::reduced_blocks;

@@ -1,5 +1,9 @@
 //! Welch spectra agree with `scipy.signal.welch` on the same samples
 //! (periodic Hann, half overlap, constant detrend, density scaling).
+#![allow(
+    clippy::expect_used,
+    reason = "a test fails by panicking, with what broke"
+)]
 
 use dfacs_test_support as common;
 

@@ -12,6 +12,11 @@
 //! implementation, an ulp away from glibc's at some arguments, and FMA
 //! rounds multiply-adds once: there the results agree to rounding (the
 //! bounds below).
+#![allow(
+    clippy::expect_used,
+    clippy::panic,
+    reason = "a test fails by panicking, with what broke"
+)]
 
 use dfacs_test_support as common;
 

@@ -6,6 +6,10 @@
 //! term that Assumption 3 drops (docs/model.md section 1), each up to the
 //! integrator's tolerance and the rounding of the f64 loads; both bounds
 //! are derived below, not fitted.
+#![allow(
+    clippy::expect_used,
+    reason = "a test fails by panicking, with what broke"
+)]
 
 use dfacs_test_support as common;
 

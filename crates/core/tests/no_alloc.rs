@@ -2,6 +2,10 @@
 //! no allocation on this thread while rhs, each Jacobian and the fused
 //! function run, nor while each integrator takes one step of the generated
 //! model.
+#![allow(
+    clippy::expect_used,
+    reason = "a test fails by panicking, with what broke"
+)]
 
 #[global_allocator]
 static GLOBAL: dfacs_test_support::allocations::Counting =

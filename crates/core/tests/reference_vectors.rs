@@ -1,5 +1,6 @@
 //! The reference model against the independent 50-digit test vectors, its
 //! dual-number Jacobians against central differences, and the Taiji default.
+#![allow(clippy::panic, reason = "a test fails by panicking, with what broke")]
 
 use dfacs_test_support as common;
 

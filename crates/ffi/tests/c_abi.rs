@@ -4,6 +4,11 @@
 //! numbers on stdin, none written in the C). The values agree with the
 //! vectors to the usual block-scaled 1e-12 and equal the in-process Rust
 //! bit for bit. Under `CI=true` a missing C compiler fails the test.
+#![allow(
+    clippy::expect_used,
+    clippy::panic,
+    reason = "a test fails by panicking, with what broke"
+)]
 
 use dfacs_test_support as common;
 

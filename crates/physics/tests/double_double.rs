@@ -9,6 +9,11 @@
 //! a floating-point expansion (Shewchuk), independently of the type tested.
 //! `cargo test --release -p dfacs-physics --test double_double -- --nocapture` prints the
 //! worst error per operation, also in units of `u^2 = 2^-106`.
+#![allow(
+    clippy::panic,
+    clippy::unwrap_used,
+    reason = "a test fails by panicking, with what broke"
+)]
 
 use dfacs_physics::Real;
 use dfacs_physics::double_double::DoubleDouble as DD;

@@ -1,5 +1,10 @@
 //! The integrators against closed-form solutions: RK4's order, the adaptive
 //! pairs' accuracy and dense output on a Kepler orbit, and clean faults.
+#![allow(
+    clippy::expect_used,
+    clippy::panic,
+    reason = "a test fails by panicking, with what broke"
+)]
 
 use dfacs_physics::integrate::{
     Adaptive, IntegrationError, Method, OdeSystem, integrate_adaptive, integrate_rk4,

@@ -2,6 +2,7 @@
 //! generated Rust: the same CasADi functions through two compilers. gcc
 //! contracts multiply-adds and rustc does not, so they agree to rounding,
 //! amplified where the model cancels, not bit for bit.
+#![allow(clippy::panic, reason = "a test fails by panicking, with what broke")]
 
 use dfacs_test_support as common;
 
