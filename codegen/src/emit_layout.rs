@@ -686,11 +686,10 @@ pub fn params_module(layout: &Layout) -> Result<Option<(TokenStream, bool)>, Err
     )))
 }
 
-/// `src/provenance.rs`.
-pub fn provenance_module(model: &Model) -> TokenStream {
+/// `src/provenance.rs`, recording this dfacs-codegen's `version`.
+pub fn provenance_module(model: &Model, version: &str) -> TokenStream {
     let l = &model.layout;
     let (derive, casadi, ir) = (&l.derive_sha256, &l.casadi_version, model.ir_sha256());
-    let version = crate::VERSION;
     let format = Literal::u64_unsuffixed(crate::envelope::FORMAT_VERSION);
     let mut files: Vec<(&str, &str)> = model
         .functions

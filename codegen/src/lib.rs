@@ -166,7 +166,10 @@ pub fn emit_layout_crate(model: &Model, ir_display: &str) -> Result<Vec<EmittedF
     out.push(file(
         LAYOUT_CRATE,
         "src/provenance.rs",
-        rs("src/provenance.rs", emit_layout::provenance_module(model))?,
+        rs(
+            "src/provenance.rs",
+            emit_layout::provenance_module(model, VERSION),
+        )?,
     ));
     out.push(file(
         LAYOUT_CRATE,
