@@ -276,7 +276,7 @@ pub(super) fn pow10(n: u32) -> DD {
         0..=22 => DD::from_f64(EXACT[n as usize]),
         // 10^n = 2^n 5^n with 5^44 < 2^106: the exact product of two f64.
         23..=44 => {
-            let (p, e) = super::arith::two_prod(1e22, EXACT[(n - 22) as usize]);
+            let (p, e) = super::eft::two_prod(1e22, EXACT[(n - 22) as usize]);
             DD::new(p, e)
         }
         _ => {

@@ -37,6 +37,7 @@
 
 mod arith;
 mod bignum;
+mod eft;
 mod format;
 mod parse;
 mod trig;
@@ -59,17 +60,17 @@ impl DoubleDouble {
     pub const INFINITY: Self = Self::from_f64(f64::INFINITY);
     pub const NEG_INFINITY: Self = Self::from_f64(f64::NEG_INFINITY);
     /// pi, correctly rounded to a double-double (the pair nearest to pi).
-    pub const PI: Self = trig::PI;
+    pub const PI: Self = Self::from_bits(0x4009_21fb_5444_2d18, 0x3ca1_a626_3314_5c07);
     /// 2 pi.
-    pub const TAU: Self = trig::TAU;
+    pub const TAU: Self = Self::from_bits(0x4019_21fb_5444_2d18, 0x3cb1_a626_3314_5c07);
     /// pi / 2.
-    pub const FRAC_PI_2: Self = trig::FRAC_PI_2;
+    pub const FRAC_PI_2: Self = Self::from_bits(0x3ff9_21fb_5444_2d18, 0x3c91_a626_3314_5c07);
 
     /// `hi + lo`, renormalised (Knuth's TwoSum, exact): any two f64.
     #[inline]
     #[must_use]
     pub const fn new(hi: f64, lo: f64) -> Self {
-        let (s, e) = arith::two_sum(hi, lo);
+        let (s, e) = eft::two_sum(hi, lo);
         if s.is_finite() {
             Self { hi: s, lo: e }
         } else {

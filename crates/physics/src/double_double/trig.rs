@@ -8,11 +8,8 @@
 //! `python3 tests/data/make_double_double_reference.py --rust-constants`.
 
 use super::DoubleDouble as DD;
-use super::arith::{ldexp_dd, two_prod, two_sum};
-
-pub(super) const PI: DD = DD::from_bits(0x4009_21fb_5444_2d18, 0x3ca1_a626_3314_5c07);
-pub(super) const TAU: DD = DD::from_bits(0x4019_21fb_5444_2d18, 0x3cb1_a626_3314_5c07);
-pub(super) const FRAC_PI_2: DD = DD::from_bits(0x3ff9_21fb_5444_2d18, 0x3c91_a626_3314_5c07);
+use super::arith::ldexp_dd;
+use super::eft::{two_prod, two_sum};
 
 /// pi/16 = P1 + P2 + P3 + P4 + O(2^-220).
 const PI_16: [f64; 4] = [
@@ -241,13 +238,21 @@ impl DD {
         if y.hi == 0.0 {
             // atan2(+-0, x) = +-0 for x > +0 or x = +0, +-pi for x < 0 or x = -0.
             return if x.hi.is_sign_negative() {
-                if y.hi.is_sign_negative() { -PI } else { PI }
+                if y.hi.is_sign_negative() {
+                    -DD::PI
+                } else {
+                    DD::PI
+                }
             } else {
                 y
             };
         }
         if x.hi == 0.0 {
-            return if y.hi < 0.0 { -FRAC_PI_2 } else { FRAC_PI_2 };
+            return if y.hi < 0.0 {
+                -DD::FRAC_PI_2
+            } else {
+                DD::FRAC_PI_2
+            };
         }
         // The angle does not depend on the scale: bring max(|x|, |y|) near
         // 1 so that no product below under- or overflows.
