@@ -10,47 +10,13 @@
 //! whatever the bins' correlation). The run passes when no bin violates.
 
 pub mod binning;
-
-use core::fmt;
+mod error;
 
 use dfacs_core::shaped_noise::AsdTable;
 use statrs::distribution::{ChiSquared, ContinuousCDF};
 
 pub use binning::{LogBin, LogSpectrum, log_bin};
-
-/// Why an assessment was refused.
-#[derive(Clone, Debug, PartialEq)]
-pub enum ComplianceError {
-    /// An input's `field` (`band`, `curve.level`, `curve.table[3]`,
-    /// `alpha`, `spectrum.bins[2]`, ...) breaks `rule`.
-    Field { field: String, rule: String },
-    /// No bin's centre lies in the band.
-    NoBinInBand { band: (f64, f64) },
-}
-
-impl ComplianceError {
-    fn field(field: &str, rule: &str) -> Self {
-        ComplianceError::Field {
-            field: field.to_owned(),
-            rule: rule.to_owned(),
-        }
-    }
-}
-
-impl fmt::Display for ComplianceError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            ComplianceError::Field { field, rule } => write!(f, "{field}: {rule}"),
-            ComplianceError::NoBinInBand { band } => write!(
-                f,
-                "no spectrum bin lies in the band {} to {} Hz",
-                band.0, band.1
-            ),
-        }
-    }
-}
-
-impl std::error::Error for ComplianceError {}
+pub use error::ComplianceError;
 
 /// A requirement's ASD against frequency [unit/sqrt(Hz)].
 #[derive(Clone, Debug, PartialEq)]

@@ -31,7 +31,7 @@ use core::f64::consts::PI;
 
 use crate::spectrum::Spectrum;
 
-use super::ComplianceError;
+use super::error::ComplianceError;
 
 /// One log-spaced bin.
 #[derive(Clone, Debug, PartialEq)]

@@ -13,6 +13,7 @@
 //! f on t (the formation frame turns at the orbit rate n relative to LVLH),
 //! which is slow compared with everything except the orbital motion.
 
+mod affine;
 pub mod discrete;
 pub mod modes;
 pub mod reduction;
@@ -25,26 +26,10 @@ use dfacs_core::model::Model;
 use dfacs_core::params::{Params, validate};
 use dfacs_core::state::{NU, NW, NX, nominal};
 use dfacs_core::{Classified, Kind};
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DMatrix;
 
+pub use affine::{Affine, Signal};
 pub use reduction::{NR, Reduction, ReductionError};
-
-/// A named signal (state, input or output entry) with its SI unit.
-#[derive(Clone, Debug, PartialEq, Eq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize))]
-pub struct Signal {
-    pub name: String,
-    pub unit: String,
-}
-
-impl Signal {
-    pub fn new(name: impl Into<String>, unit: impl Into<String>) -> Self {
-        Self {
-            name: name.into(),
-            unit: unit.into(),
-        }
-    }
-}
 
 /// Signal names and units of the entries of a flat layout from its
 /// blocks: the names every file and binding shows (`F_T_1`).
@@ -98,17 +83,6 @@ impl OperatingPoint {
             w: [0.0; NW],
         }
     }
-}
-
-/// A continuous-time affine model `d(dx)/dt = A dx + B du + E dw + c`.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Affine {
-    pub a: DMatrix<f64>,
-    pub b: DMatrix<f64>,
-    pub e: DMatrix<f64>,
-    pub c: DVector<f64>,
-    /// Names and units of the state entries (rows of A, B, E, c).
-    pub states: Vec<Signal>,
 }
 
 /// The model linearised at one operating point, in both forms.

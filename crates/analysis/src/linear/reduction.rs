@@ -26,7 +26,7 @@ use dfacs_core::layout::names;
 use dfacs_core::state::{NX, X_QUATERNIONS};
 use nalgebra::{DMatrix, DVector, Quaternion, Vector3};
 
-use super::{Affine, Signal};
+use super::affine::{Affine, Signal};
 
 /// Length of the reduced state: each quaternion's four entries become three
 /// small angles.

@@ -1,0 +1,37 @@
+//! Why an assessment was refused: the error of the rule and of the binning.
+
+use core::fmt;
+
+/// Why an assessment was refused.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ComplianceError {
+    /// An input's `field` (`band`, `curve.level`, `curve.table[3]`,
+    /// `alpha`, `spectrum.bins[2]`, ...) breaks `rule`.
+    Field { field: String, rule: String },
+    /// No bin's centre lies in the band.
+    NoBinInBand { band: (f64, f64) },
+}
+
+impl ComplianceError {
+    pub(super) fn field(field: &str, rule: &str) -> Self {
+        ComplianceError::Field {
+            field: field.to_owned(),
+            rule: rule.to_owned(),
+        }
+    }
+}
+
+impl fmt::Display for ComplianceError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ComplianceError::Field { field, rule } => write!(f, "{field}: {rule}"),
+            ComplianceError::NoBinInBand { band } => write!(
+                f,
+                "no spectrum bin lies in the band {} to {} Hz",
+                band.0, band.1
+            ),
+        }
+    }
+}
+
+impl std::error::Error for ComplianceError {}

@@ -1,0 +1,33 @@
+//! The linear model's types, which the linearisation and the reduction
+//! share: a named signal with its unit, and the affine system
+//! `d(dx)/dt = A dx + B du + E dw + c`.
+
+use nalgebra::{DMatrix, DVector};
+
+/// A named signal (state, input or output entry) with its SI unit.
+#[derive(Clone, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub struct Signal {
+    pub name: String,
+    pub unit: String,
+}
+
+impl Signal {
+    pub fn new(name: impl Into<String>, unit: impl Into<String>) -> Self {
+        Self {
+            name: name.into(),
+            unit: unit.into(),
+        }
+    }
+}
+
+/// A continuous-time affine model `d(dx)/dt = A dx + B du + E dw + c`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Affine {
+    pub a: DMatrix<f64>,
+    pub b: DMatrix<f64>,
+    pub e: DMatrix<f64>,
+    pub c: DVector<f64>,
+    /// Names and units of the state entries (rows of A, B, E, c).
+    pub states: Vec<Signal>,
+}
