@@ -10,9 +10,9 @@ use std::ffi::c_int;
 use dfacs_generated::jac_u::JAC_U_NNZ;
 use dfacs_generated::jac_w::JAC_W_NNZ;
 use dfacs_generated::jac_x::JAC_X_NNZ;
-use dfacs_generated::{NP, NU, NW, NX};
+use dfacs_generated::{self as generated, NP, NU, NW, NX};
 
-use crate::{LayoutMismatch, Pattern};
+use crate::pattern::{LayoutMismatch, Pattern};
 
 /// `casadi_int` of the generated C (`long long int`).
 type CasadiInt = i64;
@@ -96,7 +96,7 @@ c_functions! {
         casadi_c_rhs_and_jacobians_work;
 }
 
-/// The functions in the order `crate::check_all` expects them.
+/// The functions in the order [`check_all`] expects them.
 pub const FUNCTIONS: [CFunction; 5] = [RHS, JAC_X, JAC_U, JAC_W, RHS_AND_JACOBIANS];
 
 /// A count as usize; a negative one (never returned by CasADi) as usize::MAX,
@@ -172,7 +172,7 @@ impl CFunction {
     /// Evaluates at (t, x, u, w, p) into the buffers of `res`.
     ///
     /// # Safety
-    /// `crate::check_all` accepted this function: it takes exactly the five
+    /// [`check_all`] accepted this function: it takes exactly the five
     /// dense inputs (1, NX, NU, NW, NP), has exactly `N` outputs, each
     /// `res[i]` is valid for writing output i's nonzeros, and it needs no
     /// `iw` or `w` work space.
@@ -214,7 +214,7 @@ impl CasadiC {
     /// Checks every function's inputs, outputs, compressed-column layouts
     /// and work sizes against the fixed-size buffers of the methods.
     pub fn new() -> Result<Self, LayoutMismatch> {
-        crate::check_all()?;
+        check_all()?;
         Ok(CasadiC { _checked: () })
     }
 
@@ -298,5 +298,77 @@ impl CasadiC {
         // SAFETY: check_all accepted RHS_AND_JACOBIANS with the four outputs
         // (NX, JAC_X_NNZ, JAC_U_NNZ, JAC_W_NNZ nonzeros) in this order.
         unsafe { RHS_AND_JACOBIANS.eval(t, x, u, w, p, res) }
+    }
+}
+
+/// The inputs (t, x, u, w, p) every function takes.
+fn input_patterns() -> [Pattern; 5] {
+    [1, NX, NU, NW, NP].map(Pattern::dense_column)
+}
+
+fn check(f: &CFunction, outputs: &[Pattern]) -> Result<(), LayoutMismatch> {
+    let fail = |what: String| Err(LayoutMismatch(format!("{}: {what}", f.name)));
+    let inputs = input_patterns();
+    let (n_in, n_out) = (f.n_in(), f.n_out());
+    if n_in != inputs.len() || n_out != outputs.len() {
+        return fail(format!("{n_in} inputs and {n_out} outputs"));
+    }
+    for (i, want) in inputs.iter().enumerate() {
+        if f.sparsity_in(i).as_ref() != Some(want) {
+            return fail(format!("input {i} is not a dense column of {}", want.nrow));
+        }
+    }
+    for (i, want) in outputs.iter().enumerate() {
+        if f.sparsity_out(i).as_ref() != Some(want) {
+            return fail(format!("output {i} differs from dfacs-generated's layout"));
+        }
+    }
+    let work = f.work();
+    if work != (n_in, n_out, 0, 0) {
+        return fail(format!("work sizes (arg, res, iw, w) = {work:?}"));
+    }
+    Ok(())
+}
+
+/// Every function's layout against `dfacs-generated`'s, in the order of
+/// [`FUNCTIONS`].
+fn check_all() -> Result<(), LayoutMismatch> {
+    use generated::{jac_u, jac_w, jac_x};
+    let xdot = Pattern::dense_column(NX);
+    let jx = Pattern::of(NX, NX, &jac_x::JAC_X_COLIND, &jac_x::JAC_X_ROW);
+    let ju = Pattern::of(NX, NU, &jac_u::JAC_U_COLIND, &jac_u::JAC_U_ROW);
+    let jw = Pattern::of(NX, NW, &jac_w::JAC_W_COLIND, &jac_w::JAC_W_ROW);
+    let outputs = [
+        vec![xdot.clone()],
+        vec![jx.clone()],
+        vec![ju.clone()],
+        vec![jw.clone()],
+        vec![xdot, jx, ju, jw],
+    ];
+    for (f, outputs) in FUNCTIONS.iter().zip(&outputs) {
+        check(f, outputs)?;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_compiled_c_has_the_generated_layouts() {
+        assert_eq!(CasadiC::new().err(), None);
+    }
+
+    #[test]
+    fn another_layout_is_refused() {
+        let rhs = &FUNCTIONS[0];
+        let short = check(rhs, &[Pattern::dense_column(NX - 1)]).unwrap_err();
+        assert!(short.to_string().contains("rhs: output 0"), "{short}");
+        let count = check(rhs, &[]).unwrap_err();
+        assert!(
+            count.to_string().contains("5 inputs and 1 outputs"),
+            "{count}"
+        );
     }
 }
