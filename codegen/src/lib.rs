@@ -19,6 +19,7 @@ mod emit_crate;
 mod emit_fn;
 mod emit_lanes;
 mod emit_layout;
+mod envelope;
 mod format;
 mod ident;
 mod literal;
@@ -169,7 +170,10 @@ pub fn emit_layout_crate(model: &Model, ir_display: &str) -> Result<Vec<EmittedF
     out.push(file(
         LAYOUT_CRATE,
         "src/provenance.rs",
-        rs("src/provenance.rs", emit_layout::provenance_module(model))?,
+        rs(
+            "src/provenance.rs",
+            emit_layout::provenance_module(model, VERSION),
+        )?,
     ));
     out.push(file(
         LAYOUT_CRATE,
