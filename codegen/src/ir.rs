@@ -12,6 +12,7 @@ use crate::ident;
 use crate::layout::Layout;
 use crate::ops::Op;
 
+/// The `format` every function file declares.
 pub const FORMAT: &str = "dfacs-ir";
 pub use crate::envelope::FORMAT_VERSION;
 /// The layout's file in an IR folder.
@@ -20,13 +21,21 @@ pub const LAYOUT_FILE: &str = "layout.json";
 /// One validated IR file.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Function {
+    /// CasADi that produced the graph (`3.8.2`); the same in every file of a folder.
     pub casadi_version: String,
+    /// SHA-256 (hex) over the derive sources; the same in every file of a folder.
     pub derive_sha256: String,
+    /// The function's name (`rhs`, `jac_x`), a lower-case Rust identifier.
     pub name: String,
+    /// What it computes, one line (the emitted function's doc).
     pub doc: String,
+    /// Its inputs in call order, each one of the layout's vectors.
     pub inputs: Vec<Input>,
+    /// Its outputs in order, each a compressed-column sparse matrix.
     pub outputs: Vec<Output>,
+    /// Number of work registers; each is written by exactly one instruction.
     pub n_work: usize,
+    /// The instructions in execution order.
     pub instructions: Vec<Instr>,
 }
 
@@ -34,7 +43,9 @@ pub struct Function {
 #[derive(Clone, Debug, PartialEq, Eq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Input {
+    /// The layout vector it is (`x`).
     pub name: String,
+    /// Number of entries, equal to the layout vector's size.
     pub size: usize,
 }
 
@@ -42,14 +53,20 @@ pub struct Input {
 #[derive(Clone, Debug, PartialEq, Eq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Output {
+    /// The output's name (`jac_x`).
     pub name: String,
+    /// Number of rows.
     pub nrow: usize,
+    /// Number of columns.
     pub ncol: usize,
+    /// Column starts into `row` (`ncol + 1` entries, the last `nnz`).
     pub colind: Vec<usize>,
+    /// Row of each nonzero, sorted within each column.
     pub row: Vec<usize>,
 }
 
 impl Output {
+    /// Number of structural nonzeros.
     pub fn nnz(&self) -> usize {
         self.row.len()
     }
@@ -58,29 +75,49 @@ impl Output {
 /// One instruction; register, input, output and nonzero indices are in range.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Instr {
+    /// Register `out` = nonzero `nz` of input `input`.
     Input {
+        /// The register written.
         out: usize,
+        /// Index of the input in the function's inputs.
         input: usize,
+        /// Index of the entry within that input.
         nz: usize,
     },
+    /// Nonzero `nz` of output `output` = register `arg`.
     Output {
+        /// The register read.
         arg: usize,
+        /// Index of the output in the function's outputs.
         output: usize,
+        /// Index of the nonzero within that output.
         nz: usize,
     },
+    /// Register `out` = the constant `value`.
     Const {
+        /// The register written.
         out: usize,
+        /// The constant, exact (read from its bit pattern).
         value: f64,
     },
+    /// Register `out` = `op(a)`.
     Unary {
+        /// The operation.
         op: crate::ops::UnaryOp,
+        /// The register written.
         out: usize,
+        /// The operand's register.
         a: usize,
     },
+    /// Register `out` = `op(a, b)`.
     Binary {
+        /// The operation.
         op: crate::ops::BinaryOp,
+        /// The register written.
         out: usize,
+        /// The first operand's register.
         a: usize,
+        /// The second operand's register.
         b: usize,
     },
 }
@@ -399,12 +436,14 @@ pub struct IrFile {
     pub file_name: String,
     /// SHA-256 (hex) of the file's bytes.
     pub sha256: String,
+    /// The function the file holds, validated against the folder's layout.
     pub function: Function,
 }
 
 /// A model's IR folder: its layout and its functions.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Model {
+    /// The folder's `layout.json`, validated.
     pub layout: Layout,
     /// SHA-256 (hex) of `layout.json`'s bytes.
     pub layout_sha256: String,

@@ -11,6 +11,7 @@ use crate::envelope::{FORMAT_VERSION, check_format, check_provenance, constant, 
 use crate::error::{Error, bail};
 use crate::ident;
 
+/// The `format` a layout file declares.
 pub const FORMAT: &str = "dfacs-layout";
 
 /// Most assemblies a layout may declare (each group's typed view is an
@@ -21,9 +22,13 @@ pub const MAX_ASSEMBLIES: usize = 64;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Kind {
+    /// One entry.
     Scalar,
+    /// Three entries (`.1` to `.3`).
     Vector,
+    /// A Hamilton quaternion, scalar first (`.0` to `.3`).
     Quaternion,
+    /// A 3x3 matrix, row-major (`.11` to `.33`).
     Matrix3,
 }
 
@@ -40,6 +45,7 @@ impl Kind {
         }
     }
 
+    /// Number of entries a block of this kind holds.
     pub fn entries(self) -> usize {
         self.suffixes().len()
     }
@@ -59,13 +65,18 @@ impl Kind {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Rule {
+    /// Every entry finite.
     Finite,
+    /// Every entry finite and above zero.
     Positive,
+    /// Every entry finite and not below zero.
     NonNegative,
+    /// A symmetric positive-definite 3x3 matrix.
     Inertia,
 }
 
 impl Rule {
+    /// The variant's name in the emitted `Rule`.
     pub fn variant(self) -> &'static str {
         match self {
             Rule::Finite => "Finite",
@@ -80,16 +91,22 @@ impl Rule {
 #[derive(Clone, Debug, PartialEq, Eq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Member {
+    /// The group's field in the typed view.
     pub group: String,
+    /// The assembly, 1-based.
     pub instance: usize,
+    /// The member's key within the group.
     pub key: String,
 }
 
 /// A parameter block's default and its source.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Param {
+    /// Which values the block admits.
     pub rule: Rule,
+    /// Where the default comes from (the provenance docs/parameters.md lists).
     pub source: String,
+    /// The default entries, exact (read from their bit patterns).
     pub default: Vec<f64>,
 }
 
@@ -103,16 +120,27 @@ struct RawParam {
 }
 
 #[derive(Clone, Debug, PartialEq)]
+/// A named run of entries of a vector, tiling it in order.
 pub struct Block {
+    /// The block's name (`r_M1`); its entries are named after it.
     pub name: String,
+    /// Index of its first entry in the vector.
     pub start: usize,
+    /// Number of entries, fixed by `kind`.
     pub len: usize,
+    /// What it holds: scalar, vector, quaternion or 3x3 matrix.
     pub kind: Kind,
+    /// Its unit (`m`, `rad/s`).
     pub unit: String,
+    /// What it holds, one line.
     pub doc: String,
+    /// Its field in the typed view, a lower-case Rust identifier.
     pub field: String,
+    /// For a quaternion only: the name of its three small-angle errors in the reduced state (`dth_s`).
     pub angles: Option<String>,
+    /// Its place in a group, for a block repeated per assembly.
     pub member: Option<Member>,
+    /// Its rule and default, on every block of the parameters.
     pub param: Option<Param>,
 }
 
@@ -139,23 +167,33 @@ struct RawBlock {
 #[derive(Clone, Debug, PartialEq, Eq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Group {
+    /// The group's field in the typed view.
     pub field: String,
     #[serde(rename = "struct")]
+    /// The name of the struct each instance is.
     pub struct_name: String,
+    /// What an instance holds, one line.
     pub doc: String,
+    /// The member keys, in order.
     pub members: Vec<String>,
 }
 
 /// One input of the model functions.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Vector {
+    /// The input's name (`x`), a lower-case Rust identifier.
     pub name: String,
     /// The typed view's name; `None` for an input without one (`t`).
     pub struct_name: Option<String>,
+    /// What it holds, one line.
     pub doc: String,
+    /// Number of entries.
     pub size: usize,
+    /// One unique name per entry (`r_M1.1`).
     pub elements: Vec<String>,
+    /// Its groups of blocks repeated once per assembly.
     pub groups: Vec<Group>,
+    /// Its blocks, tiling it in order.
     pub blocks: Vec<Block>,
 }
 
@@ -187,11 +225,15 @@ struct RawVector {
 /// A validated layout.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Layout {
+    /// CasADi that produced the model (`3.8.2`).
     pub casadi_version: String,
+    /// SHA-256 (hex) over the derive sources.
     pub derive_sha256: String,
+    /// Number of assemblies (OA, housing, TM), 1 to [`MAX_ASSEMBLIES`].
     pub assemblies: usize,
     /// The default parameter set's name (`taiji`).
     pub defaults_name: String,
+    /// One entry per input of the functions, in call order.
     pub vectors: Vec<Vector>,
 }
 

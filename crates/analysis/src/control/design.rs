@@ -76,15 +76,18 @@ pub struct Limits {
 pub struct LqgSpec {
     /// Controller sample period, with zero-order hold [s].
     pub sample_period: f64,
+    /// Each loop's control bandwidth.
     pub bandwidth: Bandwidths,
     /// Estimator bandwidth over control bandwidth, per loop.
     pub estimator_ratio: f64,
+    /// The commands' limits, which weight the regulator.
     pub limits: Limits,
 }
 
 /// A designed LQG controller.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Design {
+    /// What it was designed to.
     pub spec: LqgSpec,
     /// The design states, loop inputs and the coordinates the loops hold.
     pub structure: Structure,

@@ -15,18 +15,25 @@ use crate::linear::discrete::DiscreteError;
 pub enum DesignError {
     /// A setting is not a positive finite number.
     Setting {
+        /// The setting's name in the scenario (`sample_period`).
         field: &'static str,
+        /// The value given.
         value: f64,
     },
+    /// The design model could not be linearised.
     Linearize(LinearizeError),
+    /// The design model could not be sampled.
     Discrete(DiscreteError),
     /// The regulator or the estimator equation.
     Riccati {
+        /// Which equation: `regulator` or `estimator`.
         problem: &'static str,
+        /// Why it has no stabilising solution.
         error: RiccatiError,
     },
     /// The closed loop has a pole on or outside the unit circle.
     Unstable {
+        /// The largest closed-loop pole modulus.
         largest_modulus: f64,
     },
     /// The eigenvalue iteration failed.

@@ -34,12 +34,16 @@ pub const MAX_COMPUTATION_DELAY: usize = 100;
 pub struct SampledPlant {
     /// `X[k+1] = A X[k] + B u[k] + c`, `y[k] = C X[k]`.
     pub a: DMatrix<f64>,
+    /// B: the loop inputs' columns.
     pub b: DMatrix<f64>,
+    /// c: the held affine term's step (f at the operating point, sampled).
     pub c: DVector<f64>,
+    /// C: the measurements, after their delays.
     pub measure: DMatrix<f64>,
     /// Every entry of u (`NU` columns: noise added to u as applied) and of
     /// w (`NW` columns) on the plant states, zero on the delays.
     pub b_all: DMatrix<f64>,
+    /// The held disturbance input's map on the design states, zero on the delays.
     pub e: DMatrix<f64>,
     /// The commands applied now, rows of the state: the oldest of the
     /// computation delay's chain; `None` without one (the command computed
@@ -233,23 +237,31 @@ fn command_names(inputs: &[usize]) -> Vec<String> {
 pub enum LoopError {
     /// A controller input that is no measurement.
     UnknownInput {
+        /// The name the controller gives.
         name: String,
+        /// The measurements' names.
         expected: Vec<String>,
     },
     /// A controller output that is no entry of u.
     UnknownOutput {
+        /// The name the controller gives.
         name: String,
     },
     /// The controller's period is not the plant's.
     Period {
+        /// The controller's sample period [s].
         controller: f64,
+        /// The plant's sample period [s].
         plant: f64,
     },
     /// A sensor's noise cannot be realised at its rate.
     Noise {
+        /// The sensor's name.
         sensor: String,
+        /// Why its noise is refused.
         message: String,
     },
+    /// The closed-loop eigenvalues did not converge.
     Eigen,
 }
 

@@ -48,6 +48,7 @@ pub struct Sensors(pub Vec<Sensor>);
 /// One measurement: an entry of one sensor.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Measurement<'a> {
+    /// The sensor it belongs to.
     pub sensor: &'a Sensor,
     /// The reduced-state entry.
     pub state: usize,
@@ -60,6 +61,7 @@ pub struct Measurement<'a> {
 pub struct SensorError {
     /// The field of the sensor (`reads`, `delay`, ...).
     pub field: String,
+    /// Why it is refused.
     pub message: String,
 }
 
@@ -128,6 +130,7 @@ impl Sensors {
         self.0.iter().map(|s| s.reads.len()).sum()
     }
 
+    /// Whether there are no measurements.
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }

@@ -12,20 +12,30 @@ use crate::linear::reduction::reduced_block;
 /// acts on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Actuator {
+    /// The thrusters' force on the spacecraft (`F_T`).
     ThrustForce,
+    /// The thrusters' torque on the spacecraft (`M_T`).
     ThrustTorque,
+    /// The electrostatic force on a suspended test mass (`F_E`).
     ElectrostaticForce,
+    /// The electrostatic torque on a test mass (`M_E`).
     ElectrostaticTorque,
+    /// An optical assembly's drive torque (`tau`).
     OaTorque,
 }
 
 /// What loop a measured coordinate closes, which fixes its bandwidth.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Loop {
+    /// The spacecraft following the drag-free test mass.
     DragFree,
+    /// The spacecraft's attitude.
     SpacecraftAttitude,
+    /// A test mass other than the drag-free one, held in its housing.
     Suspension,
+    /// A test mass's attitude.
     TmAttitude,
+    /// An optical assembly's rotation angle.
     Oa,
 }
 
@@ -34,6 +44,7 @@ pub enum Loop {
 pub struct LoopInput {
     /// Its index in u.
     pub index: usize,
+    /// What drives it.
     pub actuator: Actuator,
     /// The mass or inertia it acts on [kg or kg m^2]: it scales the input to
     /// an acceleration.
@@ -45,6 +56,7 @@ pub struct LoopInput {
 pub struct Measured {
     /// Its index in the design state.
     pub index: usize,
+    /// The loop it closes.
     pub closes: Loop,
 }
 

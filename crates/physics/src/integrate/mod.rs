@@ -53,20 +53,44 @@ pub struct Stats {
 #[derive(Clone, Debug, PartialEq)]
 pub enum IntegrationError {
     /// A state entry became NaN or infinite.
-    NonFinite { t: f64, entry: String },
+    NonFinite {
+        /// Time of the step that produced it [s].
+        t: f64,
+        /// The entry's name (`r_M1_3`).
+        entry: String,
+    },
     /// The step size fell below its floor; `entry` limited it.
     StepTooSmall {
+        /// Time of the last accepted step [s].
         t: f64,
+        /// The step the error control asked for [s].
         step: f64,
+        /// The smallest step allowed there [s].
         floor: f64,
+        /// The entry whose error limited the step.
         entry: String,
     },
     /// Too many rejected steps in a row; `entry` limited them.
-    TooManyRejections { t: f64, count: u32, entry: String },
+    TooManyRejections {
+        /// Time of the last accepted step [s].
+        t: f64,
+        /// Rejections in a row.
+        count: u32,
+        /// The entry whose error rejected the last attempt.
+        entry: String,
+    },
     /// [`OdeSystem::interrupted`] asked to stop; `t` is the last accepted step.
-    Interrupted { t: f64 },
+    Interrupted {
+        /// Time of the last accepted step [s].
+        t: f64,
+    },
     /// The step budget was used up before the end time.
-    TooManySteps { t: f64, steps: u64 },
+    TooManySteps {
+        /// Time reached [s].
+        t: f64,
+        /// The steps taken, the budget.
+        steps: u64,
+    },
     /// The settings cannot give a run (non-positive step, reversed span, ...).
     InvalidSettings(String),
 }
@@ -118,7 +142,9 @@ impl std::error::Error for IntegrationError {}
 /// A run that stopped early, with the work it did up to there.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Stopped {
+    /// Why it stopped.
     pub error: IntegrationError,
+    /// The work done up to there.
     pub stats: Stats,
 }
 
