@@ -12,7 +12,6 @@
 pub mod binning;
 mod error;
 
-
 use dfacs_core::shaped_noise::AsdTable;
 use statrs::distribution::{ChiSquared, ContinuousCDF};
 

@@ -31,7 +31,6 @@ use nalgebra::DMatrix;
 pub use affine::{Affine, Signal};
 pub use reduction::{NR, Reduction, ReductionError};
 
-
 /// Signal names and units of the entries of a flat layout from its
 /// blocks: the names every file and binding shows (`F_T_1`).
 fn signals(names: &[&str], layout: &'static [blocks::Block]) -> Vec<Signal> {
@@ -85,7 +84,6 @@ impl OperatingPoint {
         }
     }
 }
-
 
 /// The model linearised at one operating point, in both forms.
 #[derive(Clone, Debug, PartialEq)]
