@@ -3,7 +3,7 @@
 //! refused by `dfacs simulate` with exit status 2 and a message that names
 //! the line or the field and the rule, never a panic.
 
-mod common;
+use crate::common;
 
 use common::dfacs;
 
@@ -307,7 +307,7 @@ fn a_missing_file_is_bad_input() {
 fn the_annotated_scenario_example_is_valid() {
     // docs/scenario.md shows this file (tests/documentation.rs checks it is
     // its text and flies it).
-    let example = include_str!("../examples/scenario.toml");
+    let example = include_str!("../../examples/scenario.toml");
     let Resolution {
         resolved, inputs, ..
     } = resolution(example, "examples/scenario.toml");
@@ -319,7 +319,7 @@ fn the_annotated_scenario_example_is_valid() {
 /// sampled law, and the design's own settings checked.
 #[test]
 fn closed_loop_settings_are_checked() {
-    let closed_loop = include_str!("../scenarios/taiji-closed-loop.toml");
+    let closed_loop = include_str!("../../scenarios/taiji-closed-loop.toml");
     let with_control = format!("{closed_loop}\n[control]\nsample_period = 0.1\n");
     refused(&with_control, &["controller", "not both"]);
     let noise_only = format!("{BASE}[noise]\nseed = 1\nu = {{ F_T = [1e-7, 0.0, 0.0] }}\n");

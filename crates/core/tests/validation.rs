@@ -2,6 +2,13 @@
 //! paper's table 2, the adaptive cases at the relative path's f64 floor,
 //! and RK4's fourth-order law. Year-long runs: run in release mode.
 
+#![allow(
+    clippy::expect_used,
+    clippy::unwrap_used,
+    clippy::panic,
+    reason = "a test fails loudly on a failed run"
+)]
+
 use dfacs_core::double_double::DoubleDouble;
 use dfacs_core::integrate::integrate_rk4;
 use dfacs_core::plant::Plant;
@@ -40,7 +47,8 @@ fn every_case_beats_the_paper_and_adaptive_cases_reach_the_f64_floor() {
 #[test]
 fn rk4_differences_follow_the_fourth_order_law() {
     let c = sweep(|_, _, _| {}).expect("sweep runs");
-    println!("{}", dfacs_files::convergence_table(&c));
+    // The sweep, shown when an assertion below fails.
+    println!("{c:#?}");
     assert!(
         c.points_fitted >= 3,
         "{} points above the floor",

@@ -4,9 +4,14 @@
 //! responses to a small step. The nonlinear day it flies, judged, is the
 //! run library's (`crates/run/tests/day.rs`).
 
-mod common;
+#![allow(
+    clippy::expect_used,
+    clippy::unwrap_used,
+    clippy::panic,
+    reason = "a test fails loudly on a broken fixture or a failed design"
+)]
 
-use common::default_atols;
+use dfacs_test_support::default_atols;
 
 use dfacs_analysis::control::design::Structure;
 use dfacs_analysis::control::design::{Design, LqgSpec, design};
@@ -27,7 +32,7 @@ use dfacs_run::{Format, Resolution, Source};
 use dfacs_scenario::Scenario;
 use nalgebra::{Complex, DMatrix, DVector};
 
-const SCENARIO: &str = include_str!("../scenarios/taiji-closed-loop.toml");
+const SCENARIO: &str = include_str!("../../../scenarios/taiji-closed-loop.toml");
 
 fn scenario() -> Scenario {
     Resolution::of(&Source::Text {
@@ -110,7 +115,7 @@ m = json.load(sys.stdin)
 x = solve_discrete_are(*(np.array(m[k]) for k in "abqr"))
 print(json.dumps(x.tolist()))
 "#;
-    let out = common::python(script, &request.to_string());
+    let out = dfacs_test_support::python(script, &request.to_string());
     let rows: Vec<Vec<f64>> = serde_json::from_slice(&out).expect("JSON from python");
     let scipy = DMatrix::from_row_iterator(nd, nd, rows.into_iter().flatten());
     let difference = (&x - &scipy).norm() / scipy.norm();

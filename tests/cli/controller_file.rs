@@ -7,7 +7,7 @@
 //! what is wrong with it; no byte string makes the reader panic; and the
 //! names of our own `linear.mat` read as scipy reads them.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 use std::process::Command;
