@@ -60,7 +60,13 @@ fn no_door_sets_up_or_judges_a_run_by_hand() {
     // This file names the steps it looks for.
     let own = root.join(file!());
     let mut sites = Vec::new();
-    for dir in ["src", "python/src", "crates/campaign", "tests"] {
+    for dir in [
+        "src",
+        "python/src",
+        "crates/campaign",
+        "crates/run/tests",
+        "tests",
+    ] {
         wiring_sites(&root.join(dir), &own, &mut sites);
     }
     assert!(sites.is_empty(), "wired by hand:\n{}", sites.join("\n"));
