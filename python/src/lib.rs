@@ -12,12 +12,12 @@ use dfacs_core::model::Model;
 use dfacs_core::params::Params;
 use dfacs_core::simulate::History;
 use dfacs_core::state::{NU, NW, NX, nominal};
-use dfacs_generated::{NP, rhs_and_jacobians as fused};
 use dfacs_files::{
     RequestError, RunFolder, Status, Table, npz_contents, rhs_fixed, rhs_quaternions, rhs_time,
 };
-use dfacs_scenario::{ParamsJson, ParamsOverride};
+use dfacs_generated::{NP, rhs_and_jacobians as fused};
 use dfacs_run::{FlyOptions, Format, LinearModel, Prepared, Source};
+use dfacs_scenario::{ParamsJson, ParamsOverride};
 use numpy::{
     IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2,
 };
@@ -571,8 +571,7 @@ fn linearize<'py>(
         Kind::Input => value_error(e.message),
         _ => PyRuntimeError::new_err(e.message),
     })?;
-    let contents =
-        npz_contents(&model.linearization, &model.discrete, &model.sensing);
+    let contents = npz_contents(&model.linearization, &model.discrete, &model.sensing);
     let d = PyDict::new(py);
     for (name, shape, data) in contents.arrays {
         let shape: Vec<usize> = shape.iter().map(|&n| n as usize).collect();
