@@ -4,8 +4,8 @@
 //! and runs as it says:
 //!
 //! - `<!-- run -->`: run as written, in a copy of the repository (its
-//!   files without `.git`, `runs` and build folders; `target` links to this
-//!   build's).
+//!   files without `.git`, `runs` and build folders; `target` links to a
+//!   target folder of the blocks' own, `target/doc-blocks`).
 //! - `<!-- run-reduced: CLAUSES -->`: run so, with the reduction its
 //!   clauses state (the prose beside the block says it in words).
 //! - `<!-- check -->`, `<!-- check: CLAUSES -->`: parsed or compiled only.
@@ -307,10 +307,16 @@ impl Workspace {
         } else {
             std::fs::create_dir(dir.path().join("repo")).expect("repo");
         }
+        // A block's own cargo (`cargo build --release -p dfacs-ffi`) builds in
+        // a target folder of the blocks' own: in this build's, it would
+        // rebuild in place, with other features, artifacts that the running
+        // `cargo test` links later (its doctests).
         let target = Path::new(env!("CARGO_BIN_EXE_dfacs"))
             .parent()
             .and_then(Path::parent)
-            .expect("the target folder");
+            .expect("the target folder")
+            .join("doc-blocks");
+        std::fs::create_dir_all(&target).expect("the blocks' target folder");
         std::os::unix::fs::symlink(target, dir.path().join("repo/target")).expect("target link");
         let bin = dir.path().join("bin");
         std::fs::create_dir(&bin).expect("bin");
