@@ -16,23 +16,31 @@ typedef enum {
   DFACS_STATUS_OK = 0,
   // A pointer argument was null; nothing was written.
   DFACS_STATUS_NULL_POINTER = 1,
-  // An index beyond its list; nothing was written.
+  // An index beyond its list, or a vector selector that is no
+  // `DFACS_VECTOR_*` (or names no Jacobian); nothing was written.
   DFACS_STATUS_OUT_OF_RANGE = 2,
   // The call panicked (it cannot; reported rather than unwound).
   DFACS_STATUS_PANIC = 3,
 } DfacsStatus;
 
-// Which vector a name or a Jacobian belongs to.
-typedef enum {
-  // The state x ([`dfacs_nx`] entries).
-  DFACS_VECTOR_X = 0,
-  // The control input u ([`dfacs_nu`] entries).
-  DFACS_VECTOR_U = 1,
-  // The disturbance input w ([`dfacs_nw`] entries).
-  DFACS_VECTOR_W = 2,
-  // The parameters p ([`dfacs_np`] entries).
-  DFACS_VECTOR_P = 3,
-} DfacsVector;
+// Which vector a name or a Jacobian belongs to: one of the
+// `DFACS_VECTOR_*` constants. An `int`, not an enum: C may pass any
+// integer, which a Rust enum cannot hold (undefined behaviour), so each
+// entry point takes the integer and refuses one outside them with
+// [`DfacsStatus::OutOfRange`].
+typedef int DfacsVector;
+
+// The state x ([`dfacs_nx`] entries).
+#define DFACS_VECTOR_X 0
+
+// The control input u ([`dfacs_nu`] entries).
+#define DFACS_VECTOR_U 1
+
+// The disturbance input w ([`dfacs_nw`] entries).
+#define DFACS_VECTOR_W 2
+
+// The parameters p ([`dfacs_np`] entries).
+#define DFACS_VECTOR_P 3
 
 #ifdef __cplusplus
 extern "C" {
@@ -51,7 +59,9 @@ size_t dfacs_nw(void);
 size_t dfacs_np(void);
 
 // Writes the NUL-terminated name of entry `index` of `vector` to `*name`
-// (a string that lives as long as the program; `r_M1_3`, `F_T_1`).
+// (a string that lives as long as the program; `r_M1_3`, `F_T_1`);
+// [`DfacsStatus::OutOfRange`] for a `vector` that is no `DFACS_VECTOR_*`
+// or an `index` beyond it.
 //
 // # Safety
 // `name` is null or points to a writable `const char *`.
@@ -118,7 +128,7 @@ DfacsStatus dfacs_rhs_and_jacobians(double t,
                                     double *jac_w_values);
 
 // Writes the number of structural nonzeros of df/d`by` (X, U or W) to
-// `*nnz`.
+// `*nnz`; [`DfacsStatus::OutOfRange`] for any other `by`.
 //
 // # Safety
 // `nnz` is null or points to a writable `size_t`.
@@ -126,7 +136,8 @@ DfacsStatus dfacs_jacobian_nnz(DfacsVector by, size_t *nnz);
 
 // The compressed-column pattern of df/d`by` (X, U or W), as
 // `scipy.sparse.csc_matrix` and CasADi take it: `colind` (columns + 1
-// entries) and `row` ([`dfacs_jacobian_nnz`] entries, 0-based).
+// entries) and `row` ([`dfacs_jacobian_nnz`] entries, 0-based);
+// [`DfacsStatus::OutOfRange`] for any other `by`.
 //
 // # Safety
 // `colind` and `row` are null or point to that many writable `size_t`.

@@ -14,7 +14,7 @@
 
 #![warn(missing_docs)]
 
-use std::ffi::{CString, c_char};
+use std::ffi::{CString, c_char, c_int};
 use std::panic::{UnwindSafe, catch_unwind};
 use std::sync::OnceLock;
 
@@ -33,7 +33,8 @@ pub enum DfacsStatus {
     Ok = 0,
     /// A pointer argument was null; nothing was written.
     NullPointer = 1,
-    /// An index beyond its list; nothing was written.
+    /// An index beyond its list, or a vector selector that is no
+    /// `DFACS_VECTOR_*` (or names no Jacobian); nothing was written.
     OutOfRange = 2,
     /// The call panicked (it cannot; reported rather than unwound).
     Panic = 3,
@@ -110,22 +111,46 @@ pub extern "C" fn dfacs_np() -> usize {
     NP
 }
 
-/// Which vector a name or a Jacobian belongs to.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum DfacsVector {
-    /// The state x ([`dfacs_nx`] entries).
-    X = 0,
-    /// The control input u ([`dfacs_nu`] entries).
-    U = 1,
-    /// The disturbance input w ([`dfacs_nw`] entries).
-    W = 2,
-    /// The parameters p ([`dfacs_np`] entries).
-    P = 3,
+/// Which vector a name or a Jacobian belongs to: one of the
+/// `DFACS_VECTOR_*` constants. An `int`, not an enum: C may pass any
+/// integer, which a Rust enum cannot hold (undefined behaviour), so each
+/// entry point takes the integer and refuses one outside them with
+/// [`DfacsStatus::OutOfRange`].
+pub type DfacsVector = c_int;
+
+/// The state x ([`dfacs_nx`] entries).
+pub const DFACS_VECTOR_X: DfacsVector = 0;
+/// The control input u ([`dfacs_nu`] entries).
+pub const DFACS_VECTOR_U: DfacsVector = 1;
+/// The disturbance input w ([`dfacs_nw`] entries).
+pub const DFACS_VECTOR_W: DfacsVector = 2;
+/// The parameters p ([`dfacs_np`] entries).
+pub const DFACS_VECTOR_P: DfacsVector = 3;
+
+/// A checked [`DfacsVector`].
+#[derive(Clone, Copy)]
+enum Vector {
+    X,
+    U,
+    W,
+    P,
+}
+
+impl Vector {
+    /// The vector `selector` names; `None` for any other integer.
+    fn of(selector: DfacsVector) -> Option<Self> {
+        match selector {
+            DFACS_VECTOR_X => Some(Self::X),
+            DFACS_VECTOR_U => Some(Self::U),
+            DFACS_VECTOR_W => Some(Self::W),
+            DFACS_VECTOR_P => Some(Self::P),
+            _ => None,
+        }
+    }
 }
 
 /// The element names as C strings, made once.
-fn c_names(vector: DfacsVector) -> &'static [CString] {
+fn c_names(vector: Vector) -> &'static [CString] {
     static NAMES: OnceLock<[Vec<CString>; 4]> = OnceLock::new();
     let all = NAMES.get_or_init(|| {
         let c = |list: &[&str]| -> Vec<CString> {
@@ -141,7 +166,9 @@ fn c_names(vector: DfacsVector) -> &'static [CString] {
 }
 
 /// Writes the NUL-terminated name of entry `index` of `vector` to `*name`
-/// (a string that lives as long as the program; `r_M1_3`, `F_T_1`).
+/// (a string that lives as long as the program; `r_M1_3`, `F_T_1`);
+/// [`DfacsStatus::OutOfRange`] for a `vector` that is no `DFACS_VECTOR_*`
+/// or an `index` beyond it.
 ///
 /// # Safety
 /// `name` is null or points to a writable `const char *`.
@@ -156,6 +183,9 @@ pub unsafe extern "C" fn dfacs_name(
         // SAFETY: the contract above.
         let Some(slot) = (unsafe { name.as_mut() }) else {
             return DfacsStatus::NullPointer;
+        };
+        let Some(vector) = Vector::of(vector) else {
+            return DfacsStatus::OutOfRange;
         };
         match c_names(vector).get(index) {
             Some(n) => {
@@ -310,17 +340,18 @@ pub unsafe extern "C" fn dfacs_rhs_and_jacobians(
 
 /// The compressed-column pattern of one Jacobian (by the vector it
 /// differentiates by: X, U or W): column starts and row indices.
+/// `None` for P and for an integer that is no `DFACS_VECTOR_*`.
 fn pattern(by: DfacsVector) -> Option<(&'static [usize], &'static [usize])> {
-    match by {
-        DfacsVector::X => Some((&fused::JAC_X_COLIND, &fused::JAC_X_ROW)),
-        DfacsVector::U => Some((&fused::JAC_U_COLIND, &fused::JAC_U_ROW)),
-        DfacsVector::W => Some((&fused::JAC_W_COLIND, &fused::JAC_W_ROW)),
-        DfacsVector::P => None,
+    match Vector::of(by)? {
+        Vector::X => Some((&fused::JAC_X_COLIND, &fused::JAC_X_ROW)),
+        Vector::U => Some((&fused::JAC_U_COLIND, &fused::JAC_U_ROW)),
+        Vector::W => Some((&fused::JAC_W_COLIND, &fused::JAC_W_ROW)),
+        Vector::P => None,
     }
 }
 
 /// Writes the number of structural nonzeros of df/d`by` (X, U or W) to
-/// `*nnz`.
+/// `*nnz`; [`DfacsStatus::OutOfRange`] for any other `by`.
 ///
 /// # Safety
 /// `nnz` is null or points to a writable `size_t`.
@@ -344,7 +375,8 @@ pub unsafe extern "C" fn dfacs_jacobian_nnz(by: DfacsVector, nnz: *mut usize) ->
 
 /// The compressed-column pattern of df/d`by` (X, U or W), as
 /// `scipy.sparse.csc_matrix` and CasADi take it: `colind` (columns + 1
-/// entries) and `row` ([`dfacs_jacobian_nnz`] entries, 0-based).
+/// entries) and `row` ([`dfacs_jacobian_nnz`] entries, 0-based);
+/// [`DfacsStatus::OutOfRange`] for any other `by`.
 ///
 /// # Safety
 /// `colind` and `row` are null or point to that many writable `size_t`.

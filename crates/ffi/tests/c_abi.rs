@@ -27,7 +27,9 @@ use dfacs_generated::{jac_u, jac_w, jac_x, rhs, rhs_and_jacobians};
 fn static_library() -> PathBuf {
     let exe = std::env::current_exe().expect("test binary path");
     let deps = exe.parent().expect("deps folder");
-    [deps.join("../libdfacs_ffi.a"), deps.join("libdfacs_ffi.a")]
+    // deps/ first: the uplifted copy beside it may be an older build's
+    // (cargo test does not refresh it).
+    [deps.join("libdfacs_ffi.a"), deps.join("../libdfacs_ffi.a")]
         .into_iter()
         .find(|p| p.exists())
         .unwrap_or_else(|| panic!("libdfacs_ffi.a not found beside {}", deps.display()))
@@ -36,6 +38,16 @@ fn static_library() -> PathBuf {
 /// Compiles `examples/c/NAME.c` into `dir`; `None` without a C compiler
 /// (a failure under CI=true).
 fn compile(name: &str, dir: &Path) -> Option<PathBuf> {
+    compile_source(&format!("examples/c/{name}.c"), dir)
+}
+
+/// Compiles the C file at `source` (from the repository's root) into
+/// `dir`, as [`compile`].
+fn compile_source(source: &str, dir: &Path) -> Option<PathBuf> {
+    let name = Path::new(source)
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .expect("a C file's name");
     let cc = std::env::var("CC").unwrap_or_else(|_| "cc".to_owned());
     if Command::new(&cc).arg("--version").output().is_err() {
         let ci = std::env::var("CI").is_ok_and(|v| v == "true");
@@ -50,7 +62,7 @@ fn compile(name: &str, dir: &Path) -> Option<PathBuf> {
         .args(["-Wall", "-Wextra", "-Werror", "-O2"])
         .arg("-I")
         .arg(root.join("crates/ffi/include"))
-        .arg(root.join(format!("examples/c/{name}.c")))
+        .arg(root.join(source))
         .arg(static_library())
         // What a Rust static library needs of the system (rustc --print native-static-libs).
         .args([
@@ -180,5 +192,40 @@ fn the_readme_example_prints_f_at_the_operating_point() {
         // The C ABI names entries by their signal names.
         assert_eq!(head, format!("d{}/dt", signal_name(name)));
         assert_eq!(number.parse::<f64>().expect("a number"), value, "{name}");
+    }
+}
+
+/// Rule 2, no crash from any input: a C caller may pass any integer as the
+/// vector selector (4, -1, INT_MAX, INT_MIN); `dfacs_name`,
+/// `dfacs_jacobian_nnz` and `dfacs_jacobian_pattern` answer
+/// DFACS_STATUS_OUT_OF_RANGE and write nothing, as the header promises,
+/// where they segfaulted or returned OK with a garbage pointer when the
+/// selector was a Rust enum. The four named selectors still work.
+#[test]
+fn c_selectors_outside_the_vectors_are_out_of_range() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let Some(exe) = compile_source("crates/ffi/tests/c/selectors.c", dir.path()) else {
+        return;
+    };
+    let selectors = ["4", "-1", "2147483647", "-2147483648", "0", "1", "2", "3"];
+    let out = Command::new(&exe).args(selectors).output().expect("runs");
+    assert!(out.status.success(), "exit {:?}", out.status);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let lines: Vec<&str> = stdout.lines().collect();
+    let refused = "name 2 kept nnz 2 kept pattern 2 kept";
+    let want = [
+        refused,
+        refused,
+        refused,
+        refused,
+        "name 0 written nnz 0 written pattern 0 written",
+        "name 0 written nnz 0 written pattern 0 written",
+        "name 0 written nnz 0 written pattern 0 written",
+        // P has names, no Jacobian.
+        "name 0 written nnz 2 kept pattern 2 kept",
+    ];
+    assert_eq!(lines.len(), selectors.len(), "{stdout}");
+    for ((line, selector), want) in lines.iter().zip(selectors).zip(want) {
+        assert_eq!(*line, format!("{selector} {want}"), "selector {selector}");
     }
 }

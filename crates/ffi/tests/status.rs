@@ -58,20 +58,20 @@ fn null_pointers_and_bad_indices_are_refused() {
         assert!(out.iter().all(|v| *v == 7.0), "nothing written");
         let mut name = null();
         assert_eq!(
-            dfacs_name(DfacsVector::X, NX, &mut name),
+            dfacs_name(DFACS_VECTOR_X, NX, &mut name),
             DfacsStatus::OutOfRange
         );
         assert_eq!(
-            dfacs_name(DfacsVector::X, 0, null_mut()),
+            dfacs_name(DFACS_VECTOR_X, 0, null_mut()),
             DfacsStatus::NullPointer
         );
         let mut nnz = 0;
         assert_eq!(
-            dfacs_jacobian_nnz(DfacsVector::P, &mut nnz),
+            dfacs_jacobian_nnz(DFACS_VECTOR_P, &mut nnz),
             DfacsStatus::OutOfRange
         );
         assert_eq!(
-            dfacs_jacobian_pattern(DfacsVector::X, null_mut(), null_mut()),
+            dfacs_jacobian_pattern(DFACS_VECTOR_X, null_mut(), null_mut()),
             DfacsStatus::NullPointer
         );
     }
@@ -120,12 +120,12 @@ fn the_functions_agree_with_the_generated_ones() {
         );
         assert_eq!(status, DfacsStatus::Ok);
         assert_eq!(
-            dfacs_jacobian_nnz(DfacsVector::X, &mut nnz),
+            dfacs_jacobian_nnz(DFACS_VECTOR_X, &mut nnz),
             DfacsStatus::Ok
         );
-        let status = dfacs_jacobian_pattern(DfacsVector::X, colind.as_mut_ptr(), row.as_mut_ptr());
+        let status = dfacs_jacobian_pattern(DFACS_VECTOR_X, colind.as_mut_ptr(), row.as_mut_ptr());
         assert_eq!(status, DfacsStatus::Ok);
-        assert_eq!(dfacs_name(DfacsVector::U, 0, &mut name), DfacsStatus::Ok);
+        assert_eq!(dfacs_name(DFACS_VECTOR_U, 0, &mut name), DfacsStatus::Ok);
         assert_eq!(CStr::from_ptr(name).to_str(), Ok("F_T_1"));
     }
     assert_eq!(nnz, jac_x::JAC_X_NNZ);
