@@ -8,6 +8,7 @@ mod campaign;
 mod cli_linearize;
 mod cli_rhs;
 mod controller_file;
+mod controller_refusals;
 mod controller_round_trip;
 mod faults;
 mod hostile;

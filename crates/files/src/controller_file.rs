@@ -19,8 +19,8 @@ use std::io::{self, Cursor, Read, Write};
 use std::path::Path;
 
 use dfacs_analysis::control::loop_model::MAX_COMPUTATION_DELAY;
-use dfacs_analysis::control::state_space::StateSpace;
-use dfacs_core::error::Num;
+use dfacs_analysis::control::state_space::{MAX_SIZE, StateSpace};
+use dfacs_core::error::{Echo, Num};
 use dfacs_scenario::{ControllerFile, FileError};
 use nalgebra::{DMatrix, DVector};
 use serde::Deserialize;
@@ -45,6 +45,16 @@ impl Variables {
     fn matrix(&self, name: &str) -> Result<Option<&DMatrix<f64>>, FileError> {
         match self.get(name) {
             None => Ok(None),
+            // Before anything is sized by it (`cc`'s zeros, one per row of
+            // `Ac`): an empty array's dimensions cost no bytes.
+            Some(Value::Numbers(m)) if m.nrows().max(m.ncols()) > MAX_SIZE => Err(err(
+                name,
+                format!(
+                    "is {} x {}: a controller has at most {MAX_SIZE} states, inputs and outputs",
+                    m.nrows(),
+                    m.ncols()
+                ),
+            )),
             Some(Value::Numbers(m)) => Ok(Some(m)),
             Some(Value::Texts(_)) => Err(err(name, "must be numbers, got text")),
             Some(Value::Unread(what)) => Err(err(
@@ -392,20 +402,40 @@ fn read_npz(bytes: &[u8]) -> Result<Variables, FileError> {
             )
         })?;
         let (descr, fortran, shape, start) = npy_header(&name, &data)?;
+        // Every size is checked against the bytes there before anything is
+        // allocated: no product may overflow, nor exceed the data.
         let count = shape
             .iter()
             .try_fold(1usize, |n, &d| n.checked_mul(d))
-            .ok_or_else(|| err(&name, "a shape too large"))?;
+            .ok_or_else(|| {
+                err(
+                    &name,
+                    format!("its shape {shape:?} has more entries than any file holds"),
+                )
+            })?;
         let payload = data.get(start..).unwrap_or_default();
         if let Some(width) = descr.strip_prefix("<U") {
             let bytes = width
                 .parse::<usize>()
                 .ok()
-                .and_then(|w| w.checked_mul(4))
                 .filter(|&w| w > 0)
-                .ok_or_else(|| err(&name, "bad text width"))?;
+                .ok_or_else(|| err(&name, format!("bad text width in `{}`", Echo(&descr))))?
+                .checked_mul(4)
+                .ok_or_else(|| {
+                    err(
+                        &name,
+                        format!("its text width {width} is more characters than any file holds"),
+                    )
+                })?;
             if count.checked_mul(bytes).is_none_or(|n| payload.len() < n) {
-                return Err(err(&name, "truncated text"));
+                return Err(err(
+                    &name,
+                    format!(
+                        "truncated text: {count} strings of {width} characters need more than \
+                         the {} bytes there",
+                        payload.len()
+                    ),
+                ));
             }
             let texts = payload
                 .chunks_exact(bytes)
@@ -428,7 +458,14 @@ fn read_npz(bytes: &[u8]) -> Result<Variables, FileError> {
             continue;
         };
         let Some(payload) = count.checked_mul(width).and_then(|n| payload.get(..n)) else {
-            return Err(err(&name, "truncated data"));
+            return Err(err(
+                &name,
+                format!(
+                    "truncated data: {count} numbers of {width} bytes need more than the {} \
+                     bytes there",
+                    payload.len()
+                ),
+            ));
         };
         let values: Vec<f64> = payload
             .chunks_exact(width)

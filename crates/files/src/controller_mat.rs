@@ -32,6 +32,50 @@ const COMPLEX: u8 = 0x08;
 const UNCOMPRESSED: &str = "save with -v6 (or -v7 uncompressed; scipy: \
                             savemat(..., do_compression=False))";
 
+/// How to write a file this reader takes.
+const LEVEL_5: &str = "MATLAB or Octave: save -v7 (or -v6); scipy: savemat, its default format='5'";
+
+/// HDF5's signature, at the start of a file or of its user block (MATLAB
+/// 7.3 puts its 128-byte header in a 512-byte one).
+const HDF5: &[u8] = b"\x89HDF\r\n\x1a\n";
+
+/// Whether `bytes` start as a MATLAB v4 file: a 20-byte matrix header
+/// whose first word, in either byte order, is a type code MOPT (machine
+/// 0-4, O 0, precision 0-5, type 0-2). Level 5 starts with text, where
+/// MATLAB tells the two apart by a zero among the first four bytes.
+fn is_v4(bytes: &[u8]) -> bool {
+    let Some(&[a, b, c, d]) = bytes.get(..4) else {
+        return false;
+    };
+    let code = |word: u32| {
+        let digits = [word / 1000, word / 100 % 10, word / 10 % 10, word % 10];
+        word < 5000 && digits[1] == 0 && digits[2] <= 5 && digits[3] <= 2
+    };
+    bytes.len() >= 20
+        && [a, b, c, d].contains(&0)
+        && (code(u32::from_le_bytes([a, b, c, d])) || code(u32::from_be_bytes([a, b, c, d])))
+}
+
+/// The format of a `.mat` that is not level 5 little-endian, in words:
+/// MATLAB 7.3 (HDF5), MATLAB v4 or level 5 big-endian; `None` for any
+/// other file.
+fn unsupported_format(bytes: &[u8]) -> Option<&'static str> {
+    let at = |offset: usize| bytes.get(offset..).is_some_and(|b| b.starts_with(HDF5));
+    if bytes.starts_with(b"MATLAB 7.3") || at(0) || at(512) {
+        return Some("a MATLAB 7.3 (HDF5) .mat (save -v7.3; Octave: save -hdf5)");
+    }
+    if is_v4(bytes) {
+        return Some("a MATLAB v4 .mat (save -v4; scipy: savemat(..., format='4'))");
+    }
+    if bytes.get(126..HEADER) == Some(b"MI") {
+        return Some(
+            "a big-endian MATLAB level-5 .mat (written on a big-endian machine; \
+             scipy: savemat(path, loadmat(path)) rewrites it in this machine's order)",
+        );
+    }
+    None
+}
+
 fn u32_at(bytes: &[u8], at: usize) -> Option<u32> {
     let b = bytes.get(at..at.checked_add(4)?)?;
     Some(u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
@@ -332,22 +376,20 @@ fn variable(data: &[u8]) -> Result<(String, Value), FileError> {
 /// The variables of a `.mat` file.
 pub(super) fn read(bytes: &[u8]) -> Result<Vec<(String, Value)>, FileError> {
     let bad = |why: String| err("", format!("not a MATLAB level-5 .mat: {why}"));
+    if let Some(format) = unsupported_format(bytes) {
+        return Err(err(
+            "",
+            format!("{format} is not read: save a level-5 .mat instead ({LEVEL_5})"),
+        ));
+    }
     if bytes.len() < HEADER {
         return Err(bad(format!(
             "{} bytes, shorter than the {HEADER}-byte header",
             bytes.len()
         )));
     }
-    if bytes.starts_with(b"MATLAB 7.3") {
-        return Err(err(
-            "",
-            "a MATLAB 7.3 (HDF5) .mat is not read: save with -v7 or -v6",
-        ));
-    }
-    match &bytes[126..HEADER] {
-        b"IM" => {}
-        b"MI" => return Err(err("", "a big-endian .mat is not read")),
-        _ => return Err(bad("no endian indicator (IM) at byte 126".to_owned())),
+    if &bytes[126..HEADER] != b"IM" {
+        return Err(bad("no endian indicator (IM) at byte 126".to_owned()));
     }
     let mut elements = Elements {
         rest: &bytes[HEADER..],
