@@ -54,7 +54,7 @@ class Params:
     __slots__ = ("flat",)
 
     def __init__(self, flat: npt.ArrayLike) -> None:
-        values = np.asarray(flat, dtype=np.float64)
+        values = _floats("params", flat)
         json.loads(_dfacs.params_json(values))  # checks size and rules
         self.flat: Array = values.copy()
 
@@ -108,17 +108,33 @@ def _params(params: ParamsLike) -> Array:
     return _TAIJI
 
 
+def _floats(field: str, v: npt.ArrayLike) -> Array:
+    """`v` as a C-contiguous float64 array, converted as
+    `np.asarray(v, dtype=np.float64)` converts it (float32, integers,
+    booleans, either byte order, strided views, lists), copied only where it
+    is not one already; what is not real numbers (text, complex) is a
+    TypeError naming `field`."""
+    a = np.asarray(v)
+    if a.dtype.kind not in "biuf":
+        try:
+            if a.dtype.kind == "c":
+                raise TypeError
+            a = np.asarray(v, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise TypeError(f"{field}: expected real numbers, got an array of {a.dtype}") from None
+    return np.ascontiguousarray(a, dtype=np.float64)
+
+
 def _batch(x: npt.ArrayLike, u: Optional[npt.ArrayLike], w: Optional[npt.ArrayLike]):
     """x as (N, NX) rows, u and w as one row for all states or one each:
     contiguous float64, copied only where the caller's arrays are not."""
-    xs = np.asarray(x, dtype=np.float64)
+    xs = _floats("x", x)
     single = xs.ndim == 1
 
-    def rows(v: Optional[npt.ArrayLike], zero: Array) -> Array:
-        a = zero if v is None else np.asarray(v, dtype=np.float64)
-        return np.ascontiguousarray(np.atleast_2d(a))
+    def rows(field: str, v: Optional[npt.ArrayLike], zero: Array) -> Array:
+        return np.atleast_2d(zero if v is None else _floats(field, v))
 
-    return single, np.ascontiguousarray(np.atleast_2d(xs)), rows(u, _ZERO_U), rows(w, _ZERO_W)
+    return single, np.atleast_2d(xs), rows("u", u, _ZERO_U), rows("w", w, _ZERO_W)
 
 
 def nominal_state(params: ParamsLike = None) -> Array:
@@ -138,9 +154,9 @@ def rhs(
     if isinstance(x, np.ndarray) and x.ndim == 1:
         return _dfacs.rhs1(
             float(t),
-            x,
-            _ZERO_U if u is None else np.asarray(u, dtype=np.float64),
-            _ZERO_W if w is None else np.asarray(w, dtype=np.float64),
+            _floats("x", x),
+            _ZERO_U if u is None else _floats("u", u),
+            _ZERO_W if w is None else _floats("w", w),
             _params(params),
         )
     single, xs, us, ws = _batch(x, u, w)
@@ -311,7 +327,7 @@ def simulate(scenario: Union[str, os.PathLike, Mapping[str, Any]],
         _refuse_non_finite(scenario, "")
         text = json.dumps(scenario, default=_plain)
         run = _dfacs.simulate(text, "scenario dict", "json", out)
-    elif isinstance(scenario, os.PathLike) or ("\n" not in scenario and os.path.isfile(scenario)):
+    elif _names_a_file(scenario):
         path = os.fspath(scenario)
         run = _dfacs.simulate(path, path, "path", out)
     else:
@@ -333,6 +349,18 @@ def simulate(scenario: Union[str, os.PathLike, Mapping[str, Any]],
         unstable = result.stability.get("verdict") == "unstable" and w.startswith("the flown loop")
         warnings.warn(w, UnstableLoopWarning if unstable else RunWarning, stacklevel=2)
     return result
+
+
+def _names_a_file(scenario: Union[str, os.PathLike]) -> bool:
+    """Whether `scenario` is the path of a scenario file rather than TOML
+    text: a PathLike, or one line that names a file or cannot be TOML (no
+    `=`, `[` or `#`: `misspelt.toml`), so that a missing file is reported
+    as missing, with the message of `dfacs simulate`."""
+    if isinstance(scenario, os.PathLike):
+        return True
+    if "\n" in scenario or not scenario.strip():
+        return False
+    return os.path.isfile(scenario) or not any(c in scenario for c in "=[#")
 
 
 def _refuse_non_finite(value: Any, path: str) -> None:
@@ -410,7 +438,7 @@ def linearize(params: ParamsLike = None, t0: float = 0.0, ts: float = 0.1,
         raise ValueError("linearize: give params or a scenario, not both")
     if scenario is None:
         return LinearModel(_dfacs.linearize(_params(params), float(t0), float(ts)))
-    if isinstance(scenario, os.PathLike) or ("\n" not in scenario and os.path.isfile(scenario)):
+    if _names_a_file(scenario):
         text, source = os.fspath(scenario), "path"
     else:
         text, source = scenario, "toml"

@@ -421,6 +421,30 @@ fn table<'py, const M: usize>(
         .map_err(|e| PyRuntimeError::new_err(e.to_string()))
 }
 
+/// `work(stop)` on a thread of its own, the GIL released, while this
+/// thread asks for signals every 50 ms and sets `stop` on an exception
+/// (Ctrl-C's KeyboardInterrupt): CPython runs signal handlers on its main
+/// thread alone, so a long computation here would hear none. `None` where
+/// `work` panicked.
+fn interruptible<T: Send>(py: Python<'_>, work: impl FnOnce(&AtomicBool) -> T + Send) -> Option<T> {
+    let stop = AtomicBool::new(false);
+    std::thread::scope(|scope| {
+        let (stop, caller) = (&stop, std::thread::current());
+        let running = scope.spawn(move || {
+            let done = work(stop);
+            caller.unpark();
+            done
+        });
+        while !running.is_finished() {
+            py.detach(|| std::thread::park_timeout(Duration::from_millis(50)));
+            if py.check_signals().is_err() {
+                stop.store(true, Ordering::SeqCst);
+            }
+        }
+        running.join().ok()
+    })
+}
+
 /// Runs a scenario: TOML text (`source` "toml"), the JSON of a dict
 /// ("json") or the TOML file at path `text` ("path"); `origin` names it in
 /// errors; with `output`, writes its run folder there as `dfacs simulate`
@@ -461,26 +485,8 @@ fn simulate<'py>(
             )));
         }
     };
-    let stop = AtomicBool::new(false);
-    // CPython runs signal handlers on its main thread alone: the run goes
-    // on a thread of its own while this one, without the GIL between
-    // looks, asks for signals every 50 ms and sets `stop` on an exception.
-    let run = std::thread::scope(|scope| {
-        let (stop, caller, scenario) = (&stop, std::thread::current(), &scenario);
-        let run = scope.spawn(move || {
-            let run = run_scenario(scenario, output, stop);
-            caller.unpark();
-            run
-        });
-        while !run.is_finished() {
-            py.detach(|| std::thread::park_timeout(Duration::from_millis(50)));
-            if py.check_signals().is_err() {
-                stop.store(true, Ordering::SeqCst);
-            }
-        }
-        run.join()
-            .unwrap_or_else(|_| Err(dfacs_run::Error::failed("the run ended without a result")))
-    });
+    let run = interruptible(py, |stop| run_scenario(&scenario, output, stop))
+        .unwrap_or_else(|| Err(dfacs_run::Error::failed("the run ended without a result")));
     let run = match run {
         Ok(run) => run,
         Err(e) => {
@@ -617,7 +623,8 @@ fn rhs1<'py>(
 /// A campaign's run `index`, flown here (the GIL released), as the JSON
 /// text of its record (what `dfacs campaign run` writes to
 /// `runs/NNNNNN.json`); the campaign file at `path` is read and checked
-/// first.
+/// first. Ctrl-C stops the run after its step and raises
+/// KeyboardInterrupt.
 #[pyfunction]
 fn campaign_run(py: Python<'_>, path: &str, index: u64) -> PyResult<String> {
     let campaign = Campaign::load(std::path::Path::new(path)).map_err(value_error)?;
@@ -627,10 +634,9 @@ fn campaign_run(py: Python<'_>, path: &str, index: u64) -> PyResult<String> {
             campaign.runs - 1
         )));
     }
-    let stop = AtomicBool::new(false);
-    let run = py
-        .detach(|| campaign.fly(index, &stop))
-        .ok_or_else(|| PyRuntimeError::new_err("the run was interrupted"))?;
+    let run = interruptible(py, |stop| campaign.fly(index, stop))
+        .ok_or_else(|| PyRuntimeError::new_err("the run ended without a result"))?
+        .ok_or_else(|| PyKeyboardInterrupt::new_err(format!("run {index} was interrupted")))?;
     serde_json::to_string(&run).map_err(value_error)
 }
 

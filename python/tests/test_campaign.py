@@ -75,3 +75,43 @@ def test_a_bad_index_or_folder_is_a_value_error(tmp_path):
     (tmp_path / "taken" / "notes.txt").write_text("mine")
     with pytest.raises(ValueError, match="but no campaign"):
         dfacs.campaign(path, tmp_path / "taken", client=object())
+
+
+def test_ctrl_c_stops_a_campaign_run_promptly(tmp_path):
+    """Rule 1: Ctrl-C stops `campaign_run` after the step that is running
+    (the run library's stop flag, as `simulate`) and raises
+    KeyboardInterrupt, where it went on to the run's end and then threw the
+    result away."""
+    import signal
+    import sys
+    import time
+
+    # Ten days of the closed loop: far longer than the bound below.
+    path = campaign_file(tmp_path, 1)
+    path.write_text(path.read_text().replace("span = 3600.0", "span = 864000.0"))
+    code = (
+        # SIGINT may be inherited as ignored (a CI script started with &):
+        # the child takes Python's own handler, as an interactive one has.
+        "import dfacs, signal, sys\n"
+        "signal.signal(signal.SIGINT, signal.default_int_handler)\n"
+        "print('running', flush=True)\n"
+        "try:\n"
+        f"    dfacs.campaign_run({str(path)!r}, 0)\n"
+        "except KeyboardInterrupt as e:\n"
+        "    print('stopped:', e, flush=True)\n"
+        "    sys.exit(3)\n"
+    )
+    child = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
+    try:
+        assert child.stdout.readline().strip() == "running"
+        time.sleep(3.0)
+        sent = time.monotonic()
+        child.send_signal(signal.SIGINT)
+        out, _ = child.communicate(timeout=60)
+        waited = time.monotonic() - sent
+    finally:
+        child.kill()
+    assert child.returncode == 3, out
+    assert out == "stopped: run 0 was interrupted\n", out
+    # The watcher asks every 50 ms; the step that is running then ends.
+    assert waited < 10.0, f"{waited:.1f} s after Ctrl-C"
