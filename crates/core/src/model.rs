@@ -87,6 +87,21 @@ fn generated_jacobians(
     }
 }
 
+/// Each structural nonzero of a compressed-column sparsity and its values,
+/// as (row, column, value); entries past `row` or `values` are left out.
+pub fn ccs_entries<'a>(
+    colind: &'a [usize],
+    row: &'a [usize],
+    values: &'a [f64],
+) -> impl Iterator<Item = (usize, usize, f64)> + 'a {
+    colind
+        .windows(2)
+        .enumerate()
+        .flat_map(move |(col, bounds)| {
+            (bounds[0]..bounds[1]).filter_map(move |k| Some((*row.get(k)?, col, *values.get(k)?)))
+        })
+}
+
 /// A dense matrix from its compressed-column sparsity and nonzeros; entries
 /// outside `R x C` or past `values` are left out.
 pub fn dense_from_ccs<const R: usize, const C: usize>(
@@ -95,14 +110,9 @@ pub fn dense_from_ccs<const R: usize, const C: usize>(
     values: &[f64],
 ) -> SMatrix<f64, R, C> {
     let mut m = SMatrix::zeros();
-    for (col, bounds) in colind.windows(2).enumerate() {
-        for k in bounds[0]..bounds[1] {
-            if let (Some(&r), Some(&v)) = (row.get(k), values.get(k))
-                && r < R
-                && col < C
-            {
-                m[(r, col)] = v;
-            }
+    for (r, col, v) in ccs_entries(colind, row, values) {
+        if r < R && col < C {
+            m[(r, col)] = v;
         }
     }
     m

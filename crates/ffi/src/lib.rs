@@ -20,7 +20,7 @@ use std::sync::OnceLock;
 
 use dfacs_core::blocks;
 use dfacs_core::layout::names;
-use dfacs_core::model::Model;
+use dfacs_core::model::ccs_entries;
 use dfacs_core::params::Params;
 use dfacs_core::state::nominal;
 use dfacs_generated::{NP, NU, NW, NX, rhs_and_jacobians as fused};
@@ -289,16 +289,44 @@ pub unsafe extern "C" fn dfacs_jacobians(
         ) else {
             return DfacsStatus::NullPointer;
         };
-        // Row-major: the transpose's column-major storage.
-        let jac = Model::Generated.jacobians(t, x, u, w, &Params::from_flat(p));
-        jx.as_flattened_mut()
-            .copy_from_slice(jac.x.transpose().as_slice());
-        ju.as_flattened_mut()
-            .copy_from_slice(jac.u.transpose().as_slice());
-        jw.as_flattened_mut()
-            .copy_from_slice(jac.w.transpose().as_slice());
+        // The fused function's nonzeros scattered into the caller's rows:
+        // no dense matrix (nor its transpose) on the stack.
+        let mut xdot = [0.0; NX];
+        let mut jx_values = [0.0; fused::JAC_X_NNZ];
+        let mut ju_values = [0.0; fused::JAC_U_NNZ];
+        let mut jw_values = [0.0; fused::JAC_W_NNZ];
+        fused::rhs_and_jacobians(
+            t,
+            x,
+            u,
+            w,
+            p,
+            &mut xdot,
+            &mut jx_values,
+            &mut ju_values,
+            &mut jw_values,
+        );
+        scatter_row_major(&fused::JAC_X_COLIND, &fused::JAC_X_ROW, &jx_values, jx);
+        scatter_row_major(&fused::JAC_U_COLIND, &fused::JAC_U_ROW, &ju_values, ju);
+        scatter_row_major(&fused::JAC_W_COLIND, &fused::JAC_W_ROW, &jw_values, jw);
         DfacsStatus::Ok
     })
+}
+
+/// The dense row-major matrix `out` (`out[i][j]` is entry i, j) of a
+/// compressed-column sparsity and its nonzeros.
+fn scatter_row_major<const C: usize>(
+    colind: &[usize],
+    row: &[usize],
+    values: &[f64],
+    out: &mut [[f64; C]; NX],
+) {
+    out.as_flattened_mut().fill(0.0);
+    for (i, j, value) in ccs_entries(colind, row, values) {
+        if let Some(entry) = out.get_mut(i).and_then(|r| r.get_mut(j)) {
+            *entry = value;
+        }
+    }
 }
 
 /// f and its three Jacobians in one pass (the fused generated function):

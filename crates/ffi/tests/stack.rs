@@ -50,9 +50,9 @@ const PINNED: &[(&str, usize, usize)] = &[
     ("dfacs_taiji_params", 7936, 7936),
     ("dfacs_nominal_state", 6912, 6912),
     ("dfacs_rhs", 7936, 7424),
-    // The dense Jacobians: the fused function, then three dense matrices
-    // and their transposes on the stack (crates/ffi/src/lib.rs).
-    ("dfacs_jacobians", 129536, 120832),
+    // The dense Jacobians: the fused function and its nonzeros, scattered
+    // into the caller's rows (crates/ffi/src/lib.rs).
+    ("dfacs_jacobians", 41216, 120832),
     ("dfacs_rhs_and_jacobians", 30976, 22016),
     ("dfacs_jacobian_nnz(X)", 5120, 5120),
     ("dfacs_jacobian_nnz(U)", 5120, 5120),

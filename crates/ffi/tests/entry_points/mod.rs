@@ -12,7 +12,9 @@ use dfacs_core::inputs::ConstantInputs;
 use dfacs_core::integrate::rk4_step;
 use dfacs_core::params::Params;
 use dfacs_core::plant::Plant;
-use dfacs_ffi::{DfacsStatus, DfacsVector};
+use dfacs_ffi::{
+    DFACS_VECTOR_P, DFACS_VECTOR_U, DFACS_VECTOR_W, DFACS_VECTOR_X, DfacsStatus, DfacsVector,
+};
 use dfacs_generated::{
     self as generated, NP, NU, NW, NX, jac_u::JAC_U_NNZ, jac_w::JAC_W_NNZ, jac_x::JAC_X_NNZ,
 };
@@ -103,10 +105,10 @@ impl Case {
 /// the tests pass it.
 fn selector(v: usize) -> DfacsVector {
     [
-        DfacsVector::X,
-        DfacsVector::U,
-        DfacsVector::W,
-        DfacsVector::P,
+        DFACS_VECTOR_X,
+        DFACS_VECTOR_U,
+        DFACS_VECTOR_W,
+        DFACS_VECTOR_P,
     ][v]
 }
 
