@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use dfacs_files::RunFolder;
-use dfacs_run::{FlyOptions, Prepared, Source};
+use dfacs_run::{FlyOptions, Prepared, Scope, Source};
 use dfacs_scenario::TAIJI_DEFAULT_TOML;
 
 use crate::failure::Failure;
@@ -33,7 +33,8 @@ pub struct SimulateArgs {
     #[arg(long)]
     pub per_sample: bool,
     /// Exit with status 3 when a complete closed-loop run breaks its
-    /// requirement (compliance.json's `pass` is false); the folder is
+    /// requirement (compliance.json's `pass` is false), or cannot judge it
+    /// (its band holds no frequency the run resolves); the folder is
     /// written in full either way.
     #[arg(long)]
     pub fail_on_violation: bool,
@@ -103,7 +104,8 @@ pub fn run(args: &SimulateArgs) -> Result<(), Failure> {
         per_sample: args.per_sample,
     });
     bar.finish();
-    let verdict = flown.judge();
+    // The stop flag reaches the analysis: a signal during it ends it.
+    let verdict = flown.judge_until(Scope::Full, stop);
     let written = flown.write(&verdict, folder, DOOR, true);
     for w in &verdict.warnings {
         crate::failure::report("warning", w);
@@ -111,6 +113,12 @@ pub fn run(args: &SimulateArgs) -> Result<(), Failure> {
     written.map_err(|e| Failure::of(&e))?;
     if !args.quiet {
         crate::stdout::print(&flown.summary(&verdict, Some(&dir)))?;
+    }
+    if let Some(why) = verdict.unjudged().filter(|_| args.fail_on_violation) {
+        return Err(Failure::violation(format!(
+            "--fail-on-violation: the run's requirement is not judged ({why}): see {}",
+            dir.join("run.json").display()
+        )));
     }
     if args.fail_on_violation && verdict.violated() {
         let (why, file) = if verdict.stability.is_unstable() {

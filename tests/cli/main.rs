@@ -4,6 +4,7 @@
 #[path = "../common/mod.rs"]
 mod common;
 
+mod bounded_runs;
 mod campaign;
 mod cli_linearize;
 mod cli_rhs;

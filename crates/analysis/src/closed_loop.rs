@@ -5,6 +5,8 @@
 //! ([`crate::control::noise_budget`]), and how far each test mass strayed
 //! in its gap.
 
+use std::sync::atomic::AtomicBool;
+
 use dfacs_core::residual::ResidualLog;
 use nalgebra::{Complex, DMatrix};
 
@@ -74,6 +76,8 @@ pub enum AnalysisError {
     Compliance(ComplianceError),
     /// A test mass the log has no series for.
     TestMass(usize),
+    /// The stop flag was found set.
+    Interrupted,
 }
 
 impl core::fmt::Display for AnalysisError {
@@ -82,6 +86,7 @@ impl core::fmt::Display for AnalysisError {
             AnalysisError::Spectrum(e) => e.fmt(f),
             AnalysisError::Compliance(e) => e.fmt(f),
             AnalysisError::TestMass(k) => write!(f, "no test mass {k}"),
+            AnalysisError::Interrupted => write!(f, "interrupted"),
         }
     }
 }
@@ -186,19 +191,25 @@ pub struct LoopFigures {
 }
 
 impl LoopFigures {
-    /// The figures of `controller` closing the loop on `plant`.
-    pub fn of(plant: &SampledPlant, controller: &StateSpace) -> Result<Self, LoopError> {
+    /// The figures of `controller` closing the loop on `plant`;
+    /// `Err(Interrupted)` once `stop` is found set.
+    pub fn of(
+        plant: &SampledPlant,
+        controller: &StateSpace,
+        stop: &AtomicBool,
+    ) -> Result<Self, LoopError> {
         let poles = closed_loop_poles(plant, controller)?;
         let open_loop = OpenLoop::new(plant, controller)?;
         let shapes = loop_shapes(
             &open_loop,
             &controller.outputs,
             &frequencies(plant, controller)?,
-        );
+            stop,
+        )?;
         Ok(Self {
             largest_modulus: poles.last().map_or(0.0, |z| z.norm()),
             closed_loop_poles: poles.iter().map(|z| pole(*z, plant.ts)).collect(),
-            margins: margins(&shapes, &open_loop),
+            margins: margins(&shapes, &open_loop, stop)?,
             shapes,
         })
     }
@@ -243,8 +254,9 @@ pub struct DesignRecord<'a> {
 }
 
 impl<'a> DesignRecord<'a> {
-    /// The record of `design`, its loop on the design model included.
-    pub fn new(design: &'a Design) -> Result<Self, LoopError> {
+    /// The record of `design`, its loop on the design model included;
+    /// `Err(Interrupted)` once `stop` is found set.
+    pub fn new(design: &'a Design, stop: &AtomicBool) -> Result<Self, LoopError> {
         let states = design
             .structure
             .states
@@ -257,7 +269,7 @@ impl<'a> DesignRecord<'a> {
             states,
             gain: rows(&design.gain),
             estimator: rows(&design.estimator),
-            on_design_model: LoopFigures::of(&design.model, &design.controller)?,
+            on_design_model: LoopFigures::of(&design.model, &design.controller, stop)?,
             orbit_eigenvalues: design.orbit.iter().map(|l| [l.re, l.im]).collect(),
         })
     }
@@ -319,14 +331,17 @@ pub struct BudgetReport {
 
 /// The budget of `noise_loop` and the residuals of `log` (sampled at
 /// `rate` \[Hz\]) against it over `band` \[Hz\]; `saturated` holds the samples
-/// each of `commands` (the controller's outputs) was saturated in the run.
+/// each of `commands` (the controller's outputs) was saturated in the run;
+/// `Err(Interrupted)` once `stop` is found set.
 pub fn budget_report(
     noise_loop: &NoiseLoop,
     log: &ResidualLog,
     rate: f64,
     band: (f64, f64),
     (commands, saturated): (&[String], &[f64]),
+    stop: &AtomicBool,
 ) -> Result<BudgetReport, AnalysisError> {
+    let interrupted = |_: LoopError| AnalysisError::Interrupted;
     let segment = segment_length(log.t.len());
     let mut measured = Vec::with_capacity(log.total.len() * 3);
     let mut welch_frequency = Vec::new();
@@ -336,7 +351,9 @@ pub fn budget_report(
         welch_frequency = spectrum.frequency;
     }
     let first = measured.first().ok_or(AnalysisError::TestMass(1))?;
-    let predicted = noise_loop.binned_totals(first, &welch_frequency, BINS_PER_DECADE);
+    let predicted = noise_loop
+        .binned_totals(first, &welch_frequency, BINS_PER_DECADE, stop)
+        .map_err(interrupted)?;
     let names = residual_names();
     let agreement = names
         .iter()
@@ -366,7 +383,7 @@ pub fn budget_report(
         })
         .collect();
     Ok(BudgetReport {
-        budget: noise_loop.budget(&grid),
+        budget: noise_loop.budget(&grid, stop).map_err(interrupted)?,
         measured,
         predicted,
         agreement,

@@ -188,7 +188,10 @@ pub fn assess(
         .filter(|(_, b)| (low..=high).contains(&b.frequency))
         .collect();
     if in_band.is_empty() {
-        return Err(ComplianceError::NoBinInBand { band: (low, high) });
+        return Err(ComplianceError::NoBinInBand {
+            band: (low, high),
+            resolved: spectrum.resolved(),
+        });
     }
     #[allow(clippy::cast_precision_loss)]
     let level = 1.0 - alpha / in_band.len() as f64;

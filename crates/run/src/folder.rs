@@ -110,6 +110,13 @@ impl Flown {
         }
         let kept = |why: &str| format!("{why}; the history up to there is in {}", dir.display());
         let (why, error) = match (&verdict.status, &verdict.failure) {
+            (Status::Complete, _) if verdict.interrupted => {
+                let why = "the run's analysis was interrupted: the history is whole, and each \
+                           analysis file here is whole, those not reached are missing"
+                    .to_owned();
+                let message = format!("{why}; {} is marked INCOMPLETE", dir.display());
+                (why, Error::new(Kind::Interrupted, message))
+            }
             (Status::Complete, None) => {
                 return folder
                     .complete()
@@ -143,7 +150,8 @@ impl Flown {
         self.write_history(verdict, folder, door)?;
         if let Some(log) = &self.per_sample {
             let telemetry = self.flown.as_ref().map(|f| &f.telemetry);
-            Table::new(log, telemetry).write_npz(&folder.path("samples.npz"))?;
+            let npz = format!("{}.npz", whole_or_not("samples", &verdict.status));
+            Table::new(log, telemetry).write_npz(&folder.path(&npz))?;
         }
         // Only a complete run's log makes spectra that can be read as whole.
         if let (Status::Complete, Some(flown), Some(record), Some(judged)) =
@@ -163,12 +171,7 @@ impl Flown {
     ) -> Result<(), WriteError> {
         let history = &self.outcome.history;
         let telemetry = self.flown.as_ref().map(|f| &f.telemetry);
-        // The history of a run that stopped early is named so, lest a copy
-        // of it pass for a whole run.
-        let stem = match verdict.status {
-            Status::Complete => "history",
-            Status::Failed(_) | Status::Interrupted(_) => "history.incomplete",
-        };
+        let stem = whole_or_not("history", &verdict.status);
         let (csv, npz) = (format!("{stem}.csv"), format!("{stem}.npz"));
         let table = Table::new(history, telemetry);
         table.write_csv(&folder.path(&csv))?;
@@ -291,6 +294,16 @@ fn write_budget_files(
         )?;
     }
     Ok(())
+}
+
+/// The stem of a series file of a run that ended as `status`: `stem`, or
+/// `stem.incomplete` for a run that stopped early, lest a copy of it pass
+/// for a whole run.
+fn whole_or_not(stem: &str, status: &Status) -> String {
+    match status {
+        Status::Complete => stem.to_owned(),
+        Status::Failed(_) | Status::Interrupted(_) => format!("{stem}.incomplete"),
+    }
 }
 
 /// How `[plots]` frames the figures.

@@ -7,6 +7,7 @@
 use dfacs_analysis::linear::discrete::{self, Discrete, DiscreteError};
 use dfacs_analysis::linear::modes::{self, Mode};
 use dfacs_analysis::linear::{Linearization, OperatingPoint, linearize};
+use dfacs_core::blocks::{self, entries_mut};
 use dfacs_core::params::Params;
 use dfacs_files::Sensing;
 use dfacs_scenario::Law;
@@ -74,8 +75,8 @@ impl LinearModel {
         let point = OperatingPoint::nominal(params, t0);
         let lin = linearize(params, &point).map_err(|e| Error::of(&e))?;
         let discrete = discrete::zoh(&lin.reduced, ts).map_err(|e| match e {
-            DiscreteError::SampleTime(_) => Error::input(format!("--ts: {e}")),
             DiscreteError::NonFinite => Error::failed(e.to_string()),
+            _ => Error::input(format!("--ts: {e}{}", fastest_parameter(params, &e))),
         })?;
         let modes = modes::analyse(&lin.reduced, &modes::dofs(params))
             .map_err(|e| Error::failed(format!("modal analysis: {e}")))?;
@@ -87,4 +88,49 @@ impl LinearModel {
             modes,
         })
     }
+}
+
+/// The rate |A| (largest column 1-norm) of the reduced model at `params`
+/// (`None`: not linearised).
+fn rate(params: &Params<f64>) -> Option<f64> {
+    let lin = linearize(params, &OperatingPoint::nominal(params, 0.0)).ok()?;
+    let a = &lin.reduced.a;
+    Some(a.column_iter().map(|c| c.abs().sum()).fold(0.0, f64::max))
+}
+
+/// For a discretisation refused as too fast: the parameter block that
+/// sets the model's rate (halving it moves |A| the most, by more than a
+/// tenth), as `; the rate is set by params.assemblies[0].c_p = 1e50`; empty
+/// otherwise. A search over the blocks, made on refusal only.
+pub(crate) fn fastest_parameter(params: &Params<f64>, e: &DiscreteError) -> String {
+    if !matches!(e, DiscreteError::TooFast { .. }) {
+        return String::new();
+    }
+    let Some(base) = rate(params) else {
+        return String::new();
+    };
+    let flat = params.to_flat();
+    let moved = |block: &blocks::Block| {
+        let mut halved = flat.clone();
+        entries_mut(&mut halved, block)
+            .iter_mut()
+            .for_each(|v| *v *= 0.5);
+        rate(&Params::from_flat(&halved)).map(|r| (r / base).ln().abs())
+    };
+    blocks::P
+        .iter()
+        .filter_map(|b| moved(b).map(|m| (b, m)))
+        .filter(|(_, m)| *m > 0.1)
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .map_or_else(String::new, |(block, _)| {
+            let values: Vec<String> = blocks::entries(&flat, block)
+                .iter()
+                .map(|v| dfacs_core::error::Num(*v).to_string())
+                .collect();
+            format!(
+                "; the rate is set by params.{} = {}",
+                blocks::path(block),
+                values.join(", ")
+            )
+        })
 }

@@ -78,6 +78,10 @@ impl Prepared {
             ..
         } = resolution;
         let law = std::mem::replace(&mut inputs.law, Law::None);
+        if let Law::Loop(spec) = &law {
+            control::check_size(spec, &resolved.params, &resolved.limits)
+                .map_err(|m| Error::input(format!("{origin}: {m}")))?;
+        }
         let period = law.period();
         let (control, flown) = control::build(law, &resolved.params)
             .map_err(|e| Error::of(&e).prefixed(&format!("{origin}: controller")))?;

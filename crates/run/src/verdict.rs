@@ -4,6 +4,8 @@
 //! the requirement, the run against its linear noise budget, and how
 //! often each command saturated.
 
+use std::sync::atomic::{AtomicBool, Ordering};
+
 use dfacs_analysis::closed_loop::{
     BudgetReport, ComplianceReport, DesignRecord, Excursion, LoopFigures, analyse, budget_report,
     excursions,
@@ -11,6 +13,7 @@ use dfacs_analysis::closed_loop::{
 use dfacs_analysis::control::loop_model::{LoopError, closed_loop_poles};
 use dfacs_analysis::control::noise_budget::NoiseLoop;
 use dfacs_core::blocks;
+use dfacs_core::error::Num;
 use dfacs_core::state::{NU, NW};
 use dfacs_files::{LoopRecord, Status, budget_document, compliance_document, run_warnings};
 use dfacs_scenario::{AXES, NoiseSpec};
@@ -136,6 +139,9 @@ pub struct Verdict<'a> {
     /// Why an analysis of a valid loop failed: the folder is written
     /// without it and marked incomplete.
     pub failure: Option<String>,
+    /// The stop flag ended the analysis of a whole flight early: the
+    /// folder is written with what was done and marked incomplete.
+    pub interrupted: bool,
 }
 
 impl Verdict<'_> {
@@ -145,6 +151,12 @@ impl Verdict<'_> {
             Some(Ok(report)) => Some(report.pass()),
             _ => None,
         }
+    }
+
+    /// Why a complete run's requirement could not be judged (its band
+    /// holds no bin of the run's spectrum, or no spectrum was formed).
+    pub fn unjudged(&self) -> Option<&String> {
+        not_judged(&self.compliance)
     }
 
     /// A complete run that breaks its requirement or flies an unstable
@@ -162,6 +174,12 @@ impl Flown {
 
     /// Judges the run as far as `scope` asks.
     pub fn judge_in(&self, scope: Scope) -> Verdict<'_> {
+        self.judge_until(scope, &AtomicBool::new(false))
+    }
+
+    /// Judges the run as far as `scope` asks, the analysis ended early
+    /// (within a frequency's work) once `stop` is found set.
+    pub fn judge_until(&self, scope: Scope, stop: &AtomicBool) -> Verdict<'_> {
         let status = Status::of(self.outcome.error.as_ref());
         let mut warnings = run_warnings(&self.resolved, &self.outcome.history);
         let complete = status == Status::Complete;
@@ -177,6 +195,7 @@ impl Flown {
                 saturated: Vec::new(),
                 effort: Vec::new(),
                 failure: None,
+                interrupted: false,
             };
         };
         let (loops, stability, failure) = if matches!(status, Status::Interrupted(_)) {
@@ -184,11 +203,15 @@ impl Flown {
             (None, Stability::NotAnalysed { why }, None)
         } else {
             let judged = match scope {
-                Scope::Full => loop_record(flown).map(|(record, s)| (Some(record), s)),
+                Scope::Full => loop_record(flown, stop).map(|(record, s)| (Some(record), s)),
                 Scope::Metrics => stability(flown).map(|s| (None, s)),
             };
             match judged {
                 Ok((record, stability)) => (record, stability, None),
+                Err(LoopError::Interrupted) => {
+                    let why = LoopError::Interrupted.to_string();
+                    (None, Stability::NotAnalysed { why }, None)
+                }
                 Err(e) => {
                     let why = format!("the loop's analysis failed: {e}");
                     (None, Stability::NotAnalysed { why: why.clone() }, Some(why))
@@ -204,6 +227,10 @@ impl Flown {
             analyse(&self.residual, rate, &j.requirement, &j.axes, j.alpha)
                 .map_err(|e| format!("no spectrum: {e}"))
         });
+        let band = judged.map(|j| j.requirement.band);
+        if let Some(w) = compliance.as_ref().zip(band).and_then(resolution_warning) {
+            warnings.push(w);
+        }
         let saturated = self.saturated();
         let budget = judged.filter(|_| scope == Scope::Full).map(|j| {
             let (asd_u, asd_w) = self
@@ -227,6 +254,7 @@ impl Flown {
                 rate,
                 j.requirement.band,
                 commands,
+                stop,
             )
             .map_err(|e| format!("no noise budget: {e}"))
         });
@@ -261,8 +289,32 @@ impl Flown {
                 .collect(),
             effort,
             failure,
+            interrupted: complete && stop.load(Ordering::Relaxed),
         }
     }
+}
+
+/// What a judged run says of a requirement band its spectrum does not
+/// cover: not judged at all (no bin in the band), or judged over part of
+/// it only.
+fn resolution_warning(
+    (compliance, band): (&Result<ComplianceReport, String>, (f64, f64)),
+) -> Option<String> {
+    let report = match compliance {
+        Ok(report) => report,
+        Err(why) => return Some(format!("the requirement is not judged: {why}")),
+    };
+    let (low, high) = report.axes.first()?.binned.resolved()?;
+    (band.0 < low || band.1 > high).then(|| {
+        format!(
+            "the requirement's band {} to {} Hz is judged over {} to {} Hz only, what the run \
+             resolves (its length sets the lowest frequency, its sample rate the highest)",
+            Num(band.0),
+            Num(band.1),
+            Num(low.max(band.0)),
+            Num(high.min(band.1))
+        )
+    })
 }
 
 /// The stability of the loop alone, from its closed-loop poles.
@@ -285,16 +337,23 @@ fn not_judged<T>(judgement: &Option<Result<T, String>>) -> Option<&String> {
 /// The loop's record (its figures on the truth model where it is
 /// time-invariant at the controller's rate, an LQG's design) and its
 /// stability.
-fn loop_record(flown: &FlownLoop) -> Result<(LoopRecord<'_>, Stability), LoopError> {
+fn loop_record<'a>(
+    flown: &'a FlownLoop,
+    stop: &AtomicBool,
+) -> Result<(LoopRecord<'a>, Stability), LoopError> {
     let truth = if flown.spec.sensors.at_controller_rate() {
-        Some(LoopFigures::of(&flown.plant, &flown.controller)?)
+        Some(LoopFigures::of(&flown.plant, &flown.controller, stop)?)
     } else {
         None
     };
     let stability = truth.as_ref().map_or_else(Stability::multi_rate, |t| {
         Stability::of(t.closed_loop_poles.iter().map(|p| p.modulus))
     });
-    let design = flown.design.as_ref().map(DesignRecord::new).transpose()?;
+    let design = flown
+        .design
+        .as_ref()
+        .map(|d| DesignRecord::new(d, stop))
+        .transpose()?;
     Ok((
         LoopRecord::new(&flown.spec, &flown.controller, &flown.limits, truth, design),
         stability,

@@ -190,7 +190,8 @@ fn the_loop_shapes_are_one_loop() {
     let d = shipped_design();
     let open_loop = OpenLoop::new(&d.model, &d.controller).expect("a loop");
     let omega = frequencies(&d.model, &d.controller).expect("frequencies");
-    let shapes = loop_shapes(&open_loop, &d.controller.outputs, &omega);
+    let never = std::sync::atomic::AtomicBool::new(false);
+    let shapes = loop_shapes(&open_loop, &d.controller.outputs, &omega, &never).expect("shapes");
     let mut finite = 0;
     for j in 0..shapes.inputs.len() {
         for ((l, s), t) in shapes.l[j].iter().zip(&shapes.s[j]).zip(&shapes.t[j]) {

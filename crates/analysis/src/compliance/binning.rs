@@ -59,6 +59,14 @@ pub struct LogSpectrum {
     pub bins: Vec<LogBin>,
 }
 
+impl LogSpectrum {
+    /// The centres of the lowest and the highest bin \[Hz\]: the band a
+    /// requirement can be judged over (`None`: no bin).
+    pub fn resolved(&self) -> Option<(f64, f64)> {
+        Some((self.bins.first()?.frequency, self.bins.last()?.frequency))
+    }
+}
+
 /// `spectrum` (from [`crate::spectrum::welch`], of an even segment) in
 /// `per_decade` bins per decade.
 pub fn log_bin(spectrum: &Spectrum, per_decade: usize) -> Result<LogSpectrum, ComplianceError> {

@@ -2,6 +2,8 @@
 
 use core::fmt;
 
+use dfacs_core::error::Num;
+
 /// Why an assessment was refused.
 #[derive(Clone, Debug, PartialEq)]
 pub enum ComplianceError {
@@ -17,6 +19,9 @@ pub enum ComplianceError {
     NoBinInBand {
         /// The requirement's band, (low, high) \[Hz\].
         band: (f64, f64),
+        /// The centres of the spectrum's lowest and highest bins \[Hz\]
+        /// (`None`: no bin at all).
+        resolved: Option<(f64, f64)>,
     },
 }
 
@@ -33,11 +38,24 @@ impl fmt::Display for ComplianceError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             ComplianceError::Field { field, rule } => write!(f, "{field}: {rule}"),
-            ComplianceError::NoBinInBand { band } => write!(
-                f,
-                "no spectrum bin lies in the band {} to {} Hz",
-                band.0, band.1
-            ),
+            ComplianceError::NoBinInBand { band, resolved } => {
+                write!(
+                    f,
+                    "no spectrum bin lies in the band {} to {} Hz",
+                    Num(band.0),
+                    Num(band.1)
+                )?;
+                match resolved {
+                    Some((low, high)) => write!(
+                        f,
+                        ": the run resolves {} to {} Hz (its length sets the lowest, its \
+                         sample rate the highest)",
+                        Num(*low),
+                        Num(*high)
+                    ),
+                    None => Ok(()),
+                }
+            }
         }
     }
 }

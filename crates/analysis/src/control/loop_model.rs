@@ -263,6 +263,8 @@ pub enum LoopError {
     },
     /// The closed-loop eigenvalues did not converge.
     Eigen,
+    /// The stop flag was found set: the analysis ended early.
+    Interrupted,
 }
 
 impl fmt::Display for LoopError {
@@ -287,6 +289,7 @@ impl fmt::Display for LoopError {
                 write!(f, "sensor `{}`: noise: {message}", Echo(sensor))
             }
             LoopError::Eigen => write!(f, "the closed-loop eigenvalues did not converge"),
+            LoopError::Interrupted => write!(f, "the loop's analysis was interrupted"),
         }
     }
 }

@@ -13,6 +13,8 @@
 //! The three are computed each its own way, so `S_j + T_j = 1` and
 //! `S_j = 1 / (1 + L_j)` (the Schur complement) check the arithmetic.
 
+use std::sync::atomic::{AtomicBool, Ordering};
+
 use nalgebra::{Complex, DMatrix};
 
 use super::eigen::eigenvalues;
@@ -31,7 +33,9 @@ pub(crate) fn complex(m: &DMatrix<f64>) -> CMatrix {
     m.map(|v| Complex::new(v, 0.0))
 }
 
-/// `C (z I - A)^-1 B + D` at `z`; `None` if z is a pole.
+/// `C (z I - A)^-1 B + D` at `z`; `None` if z is a pole. A system without
+/// states (a static gain) is its `D` (nalgebra's LU solve panics on an
+/// empty system).
 pub(crate) fn response(
     a: &CMatrix,
     b: &CMatrix,
@@ -40,6 +44,9 @@ pub(crate) fn response(
     z: Complex<f64>,
 ) -> Option<CMatrix> {
     let n = a.nrows();
+    if n == 0 {
+        return Some(d.clone());
+    }
     let shifted = CMatrix::identity(n, n) * z - a;
     Some(c * shifted.lu().solve(b)? + d)
 }
@@ -55,6 +62,13 @@ fn base_frequencies(ts: f64) -> Vec<f64> {
     (0..n)
         .map(|k| LOWEST * 10f64.powf(decades * k as f64 / n as f64))
         .collect()
+}
+
+/// How many frequencies the loop shapes of period `ts` take at least
+/// (the log grid; each lightly damped pole adds 82): the analysis's cost
+/// is this many solves of the loop's size.
+pub fn grid_size(ts: f64) -> usize {
+    base_frequencies(ts).len()
 }
 
 /// A pole whose resonance is narrower than this share of its frequency is
@@ -96,6 +110,11 @@ pub fn frequencies(plant: &SampledPlant, controller: &StateSpace) -> Result<Vec<
 /// Return ratio of loop j with the others closed, from `G`.
 fn return_ratio(g: &CMatrix, j: usize) -> Option<Complex<f64>> {
     let n = g.nrows();
+    if n == 1 {
+        // No other loop to close (and nalgebra's LU solve panics on an
+        // empty system).
+        return Some(-g[(0, 0)]);
+    }
     let rest: Vec<usize> = (0..n).filter(|&i| i != j).collect();
     let g_rr = g.select_rows(&rest).select_columns(&rest);
     let g_rj = g.select_rows(&rest).column(j).into_owned();
@@ -157,8 +176,24 @@ pub struct LoopShapes {
     pub t: Vec<Vec<Complex<f64>>>,
 }
 
-/// The loop shapes of `open_loop` (the loops `inputs`) at `omega` [rad/s].
-pub fn loop_shapes(open_loop: &OpenLoop, inputs: &[String], omega: &[f64]) -> LoopShapes {
+/// `Err(Interrupted)` once `stop` is set: the analysis's loops over
+/// frequencies poll it at each one.
+pub(crate) fn poll(stop: &AtomicBool) -> Result<(), LoopError> {
+    if stop.load(Ordering::Relaxed) {
+        Err(LoopError::Interrupted)
+    } else {
+        Ok(())
+    }
+}
+
+/// The loop shapes of `open_loop` (the loops `inputs`) at `omega` [rad/s];
+/// `Err(Interrupted)` once `stop` is found set (polled at each frequency).
+pub fn loop_shapes(
+    open_loop: &OpenLoop,
+    inputs: &[String],
+    omega: &[f64],
+    stop: &AtomicBool,
+) -> Result<LoopShapes, LoopError> {
     let loops = inputs.len();
     let nan = Complex::new(f64::NAN, f64::NAN);
     let curves = || -> Vec<Vec<Complex<f64>>> {
@@ -176,6 +211,7 @@ pub fn loop_shapes(open_loop: &OpenLoop, inputs: &[String], omega: &[f64]) -> Lo
     };
     let identity = CMatrix::identity(loops, loops);
     for &w in omega {
+        poll(stop)?;
         let g = open_loop.at(w);
         let sensitivity = g.as_ref().and_then(|g| (&identity - g).lu().try_inverse());
         for j in 0..loops {
@@ -189,5 +225,5 @@ pub fn loop_shapes(open_loop: &OpenLoop, inputs: &[String], omega: &[f64]) -> Lo
             shapes.t[j].push(t);
         }
     }
-    shapes
+    Ok(shapes)
 }

@@ -7,10 +7,12 @@
 //! (how much less) where `|l_j| > 1`, which open-loop unstable loops (the
 //! destabilising test-mass stiffness) have.
 
+use std::sync::atomic::AtomicBool;
+
 use nalgebra::Complex;
 
 use super::loop_model::{LoopError, SampledPlant};
-use super::loop_shapes::{LoopShapes, OpenLoop, frequencies, loop_shapes};
+use super::loop_shapes::{LoopShapes, OpenLoop, frequencies, loop_shapes, poll};
 use super::state_space::StateSpace;
 
 /// Bisection steps refining a crossing on the exact response: the
@@ -41,13 +43,19 @@ pub fn loop_margins(
 ) -> Result<Vec<LoopMargins>, LoopError> {
     let open_loop = OpenLoop::new(plant, controller)?;
     let omega = frequencies(plant, controller)?;
-    let shapes = loop_shapes(&open_loop, &controller.outputs, &omega);
-    Ok(margins(&shapes, &open_loop))
+    let never = AtomicBool::new(false);
+    let shapes = loop_shapes(&open_loop, &controller.outputs, &omega, &never)?;
+    margins(&shapes, &open_loop, &never)
 }
 
 /// Each loop's margins: its crossings found on `shapes`' grid and refined
-/// on `open_loop`'s exact response.
-pub fn margins(shapes: &LoopShapes, open_loop: &OpenLoop) -> Vec<LoopMargins> {
+/// on `open_loop`'s exact response; `Err(Interrupted)` once `stop` is
+/// found set (polled at each loop).
+pub fn margins(
+    shapes: &LoopShapes,
+    open_loop: &OpenLoop,
+    stop: &AtomicBool,
+) -> Result<Vec<LoopMargins>, LoopError> {
     shapes
         .inputs
         .iter()
@@ -61,7 +69,10 @@ pub fn margins(shapes: &LoopShapes, open_loop: &OpenLoop) -> Vec<LoopMargins> {
                 .filter(|(_, l)| !l.re.is_nan())
                 .map(|(w, l)| (*w, *l))
                 .collect();
-            margins_of(input, &points, &|w| open_loop.return_ratio(j, w))
+            poll(stop)?;
+            Ok(margins_of(input, &points, &|w| {
+                open_loop.return_ratio(j, w)
+            }))
         })
         .collect()
 }

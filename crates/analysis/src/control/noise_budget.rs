@@ -19,6 +19,7 @@
 //! state and the slow deterministic forces (solar radiation pressure).
 
 use core::fmt;
+use std::sync::atomic::AtomicBool;
 
 use dfacs_core::forces::RESIDUALS;
 use dfacs_core::jacobian::residual_jacobians;
@@ -30,7 +31,7 @@ use nalgebra::{Complex, DMatrix};
 use statrs::distribution::{ChiSquared, ContinuousCDF};
 
 use super::loop_model::{LoopError, SampledPlant, closed_loop, input_measurements, output_entries};
-use super::loop_shapes::{CMatrix, complex, response};
+use super::loop_shapes::{CMatrix, complex, poll, response};
 use super::sensors::Sensors;
 use super::state_space::StateSpace;
 use crate::compliance::LogSpectrum;
@@ -336,8 +337,9 @@ impl NoiseLoop {
             .collect()
     }
 
-    /// The budget at `frequency` \[Hz\].
-    pub fn budget(&self, frequency: &[f64]) -> NoiseBudget {
+    /// The budget at `frequency` \[Hz\]; `Err(Interrupted)` once `stop`
+    /// is found set (polled at each frequency).
+    pub fn budget(&self, frequency: &[f64], stop: &AtomicBool) -> Result<NoiseBudget, LoopError> {
         let mut psd = (0..RESIDUALS)
             .map(|_| {
                 (0..self.sources.len())
@@ -346,31 +348,34 @@ impl NoiseLoop {
             })
             .collect::<Vec<Vec<Vec<f64>>>>();
         for &f in frequency {
+            poll(stop)?;
             for (r, row) in self.psd_at(f).into_iter().enumerate() {
                 for (s, v) in row.into_iter().enumerate() {
                     psd[r][s].push(v);
                 }
             }
         }
-        NoiseBudget {
+        Ok(NoiseBudget {
             frequency: frequency.to_vec(),
             outputs: residual_names(),
             sources: self.sources(),
             psd,
-        }
+        })
     }
 
     /// Each residual's total PSD as Welch's estimate averages it,
     /// `[residual][bin]`: for each of `bins` (from
     /// [`crate::compliance::log_bin`] at `per_decade`) the mean over its
     /// member Welch frequencies `welch_frequency` (at most `MEMBERS` of
-    /// them, evenly spread, where a bin has more).
+    /// them, evenly spread, where a bin has more); `Err(Interrupted)` once
+    /// `stop` is found set (polled at each bin).
     pub fn binned_totals(
         &self,
         bins: &LogSpectrum,
         welch_frequency: &[f64],
         per_decade: usize,
-    ) -> Vec<Vec<f64>> {
+        stop: &AtomicBool,
+    ) -> Result<Vec<Vec<f64>>, LoopError> {
         const MEMBERS: usize = 32;
         #[allow(clippy::cast_precision_loss)]
         let n = per_decade as f64;
@@ -379,6 +384,7 @@ impl NoiseLoop {
             .map(|_| Vec::with_capacity(bins.bins.len()))
             .collect::<Vec<Vec<f64>>>();
         for bin in &bins.bins {
+            poll(stop)?;
             let members: Vec<f64> = welch_frequency
                 .iter()
                 .copied()
@@ -397,7 +403,7 @@ impl NoiseLoop {
                 t.push(v / count);
             }
         }
-        totals
+        Ok(totals)
     }
 }
 

@@ -12,6 +12,7 @@ use dfacs_core::error::Num;
 use nalgebra::{DMatrix, DVector};
 
 use super::Affine;
+use super::expm::{self, ExpmError, NORM_BOUND};
 
 /// The discrete form at sample time `ts`.
 #[derive(Clone, Debug, PartialEq)]
@@ -35,6 +36,18 @@ pub enum DiscreteError {
     SampleTime(f64),
     /// The model or its exponential has a NaN or infinity.
     NonFinite,
+    /// `|A Ts|` is over [`NORM_BOUND`], refused before any work: the
+    /// exponential would have no reliable digit.
+    TooFast {
+        /// The sample time \[s\].
+        ts: f64,
+        /// `|A Ts|`, the 1-norm of the matrix exponentiated.
+        norm: f64,
+        /// `|A|`, the model's fastest rate \[1/s\].
+        rate: f64,
+        /// The state whose column of A is largest.
+        state: String,
+    },
 }
 
 impl fmt::Display for DiscreteError {
@@ -47,6 +60,20 @@ impl fmt::Display for DiscreteError {
                     Num(*ts)
                 )
             }
+            DiscreteError::TooFast {
+                ts,
+                norm,
+                rate,
+                state,
+            } => write!(
+                f,
+                "the sample time {} s times the model's fastest rate |A| = {rate:.3e} 1/s (its \
+                 largest column: state `{state}`) puts the zero-order hold's exponential at a \
+                 1-norm of {norm:.3e} (A and its inputs, times Ts), over the bound {NORM_BOUND:e} \
+                 within which it is computed (its relative error is about that norm times \
+                 2^-53); shorten the sample time or correct the parameters",
+                Num(*ts),
+            ),
             DiscreteError::NonFinite => {
                 write!(
                     f,
@@ -58,6 +85,21 @@ impl fmt::Display for DiscreteError {
 }
 
 impl std::error::Error for DiscreteError {}
+
+/// The refusal of `model` at `ts`, whose exponentiated matrix has the
+/// 1-norm `norm`.
+fn too_fast(model: &Affine, ts: f64, norm: f64) -> DiscreteError {
+    let norm_of = |j: usize| model.a.column(j).abs().sum();
+    let fastest = (0..model.a.ncols()).max_by(|&i, &j| norm_of(i).total_cmp(&norm_of(j)));
+    DiscreteError::TooFast {
+        ts,
+        norm,
+        rate: fastest.map_or(0.0, norm_of),
+        state: fastest
+            .and_then(|j| model.states.get(j))
+            .map_or_else(String::new, |s| s.name.clone()),
+    }
+}
 
 /// The zero-order-hold discretisation of `model` at sample time `ts`.
 pub fn zoh(model: &Affine, ts: f64) -> Result<Discrete, DiscreteError> {
@@ -91,11 +133,10 @@ pub fn zoh(model: &Affine, ts: f64) -> Result<Discrete, DiscreteError> {
     for (j, s) in (n..size).zip(&scales) {
         aug.column_mut(j).scale_mut(*s);
     }
-    // nalgebra's exp (scaling and squaring, Pade) needs finite input.
-    if aug.iter().any(|v| !v.is_finite()) {
-        return Err(DiscreteError::NonFinite);
-    }
-    let mut phi = aug.exp();
+    let mut phi = expm::expm(&aug).map_err(|e| match e {
+        ExpmError::Norm(norm) if norm.is_finite() => too_fast(model, ts, norm),
+        _ => DiscreteError::NonFinite,
+    })?;
     for (j, s) in (n..size).zip(&scales) {
         phi.column_mut(j).unscale_mut(*s);
     }

@@ -15,6 +15,7 @@
 
 mod affine;
 pub mod discrete;
+pub mod expm;
 pub mod modes;
 pub mod reduction;
 
