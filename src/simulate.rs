@@ -114,12 +114,6 @@ pub fn run(args: &SimulateArgs) -> Result<(), Failure> {
     if !args.quiet {
         crate::stdout::print(&flown.summary(&verdict, Some(&dir)))?;
     }
-    if let Some(why) = verdict.unjudged().filter(|_| args.fail_on_violation) {
-        return Err(Failure::violation(format!(
-            "--fail-on-violation: the run's requirement is not judged ({why}): see {}",
-            dir.join("run.json").display()
-        )));
-    }
     if args.fail_on_violation && verdict.violated() {
         let (why, file) = if verdict.stability.is_unstable() {
             ("the flown loop is unstable", "controller.json")
@@ -129,6 +123,13 @@ pub fn run(args: &SimulateArgs) -> Result<(), Failure> {
         return Err(Failure::violation(format!(
             "{why}: see {}",
             dir.join(file).display()
+        )));
+    }
+    // An unstable loop or a broken requirement is said first.
+    if let Some(why) = verdict.unjudged().filter(|_| args.fail_on_violation) {
+        return Err(Failure::violation(format!(
+            "--fail-on-violation: the run's requirement is not judged ({why}): see {}",
+            dir.join("run.json").display()
         )));
     }
     Ok(())
