@@ -46,6 +46,26 @@ pub(crate) fn line_col(text: &str, offset: usize) -> (usize, usize) {
     (line, col)
 }
 
+/// Reads TOML `text` into `T`; an error names `origin`, the line and
+/// column, and the field's path (`dispersion[2].sigma`).
+pub fn read_toml<T: serde::de::DeserializeOwned>(
+    text: &str,
+    origin: &str,
+) -> Result<T, ScenarioError> {
+    let fail = |e: toml::de::Error, field: String| ScenarioError {
+        origin: origin.to_owned(),
+        position: e.span().map(|s| line_col(text, s.start)),
+        field,
+        message: e.message().trim_end().to_owned(),
+    };
+    let de = toml::Deserializer::parse(text).map_err(|e| fail(e, String::new()))?;
+    serde_path_to_error::deserialize(de).map_err(|e| {
+        let path = e.path().to_string();
+        let field = if path == "." { String::new() } else { path };
+        fail(e.into_inner(), field)
+    })
+}
+
 /// A field error before the origin is known: (field, message).
 pub(crate) type FieldError = (String, String);
 

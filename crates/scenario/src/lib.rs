@@ -38,7 +38,7 @@ mod scenario;
 pub use control::{ControlSpec, FeedbackSpec};
 pub use controller_file::{ControllerFile, FileError, ReadController};
 pub use environment::{DisturbanceSpec, Housing, NoiseSpec};
-pub use error::{AXES, ScenarioError};
+pub use error::{AXES, ScenarioError, read_toml};
 pub use figures::{FIGURE_PIXELS, PlotSpec, figure_names};
 pub use initial::{Initial, OFFSET_QUATERNION_TOLERANCE, Offset};
 pub use input::{InputError, read_text};

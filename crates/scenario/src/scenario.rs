@@ -27,7 +27,7 @@ use serde::Deserialize;
 use crate::control::ControlSpec;
 use crate::controller_file::ReadController;
 use crate::environment::{DisturbanceSpec, Housing, NoiseSpec};
-use crate::error::{AXES, FieldError, ScenarioError, line_col, positive};
+use crate::error::{AXES, FieldError, ScenarioError, positive, read_toml};
 use crate::figures::PlotSpec;
 use crate::initial::Initial;
 use crate::integrator::{IntegratorSpec, MethodName};
@@ -117,18 +117,7 @@ pub struct Scenario {
 impl Scenario {
     /// Reads a scenario from TOML text; `origin` names it in errors.
     pub fn parse(text: &str, origin: &str) -> Result<Self, ScenarioError> {
-        let fail = |e: toml::de::Error, field: String| ScenarioError {
-            origin: origin.to_owned(),
-            position: e.span().map(|s| line_col(text, s.start)),
-            field,
-            message: e.message().trim_end().to_owned(),
-        };
-        let de = toml::Deserializer::parse(text).map_err(|e| fail(e, String::new()))?;
-        serde_path_to_error::deserialize(de).map_err(|e| {
-            let path = e.path().to_string();
-            let field = if path == "." { String::new() } else { path };
-            fail(e.into_inner(), field)
-        })
+        read_toml(text, origin)
     }
 
     /// Reads a scenario from JSON text with the TOML file's tables and keys
@@ -193,7 +182,7 @@ impl Scenario {
             return Err(bad(
                 "output_interval",
                 format!(
-                    "gives {rows:.2e} output rows ({:.1} GB of history in memory, about {:.1} GB \
+                    "gives {rows:.2e} output rows ({:.2e} GB of history in memory, about {:.2e} GB \
                      of files, before a controller's telemetry), more than \
                      limits.output_rows = {}; raise it in [limits] to run it",
                     rows * 8.0 * ROW_VALUES as f64 / 1e9,
