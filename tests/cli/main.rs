@@ -5,6 +5,7 @@
 mod common;
 
 mod campaign;
+mod campaign_file;
 mod cli_linearize;
 mod cli_rhs;
 mod controller_file;

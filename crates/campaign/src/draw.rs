@@ -11,14 +11,12 @@ use sha2::{Digest, Sha256};
 
 use dfacs_core::params::Rule;
 
-use crate::spec::{Campaign, Dispersion, Distribution};
+use crate::distribution::{Distribution, SEED_BITS, lognormal_value, normal_value, uniform_value};
+use crate::spec::{Campaign, Dispersion};
 
 /// Most draws a truncated normal may take before it is refused (a
 /// truncation that keeps less than about 1e-3 of the distribution).
 pub const MAX_REDRAWS: usize = 10_000;
-
-/// Seeds lie in `[0, 2^53)`.
-const SEED_BITS: u32 = 53;
 
 /// A dispersion's value in one run: one number per entry.
 pub type Drawn = Vec<f64>;
@@ -41,12 +39,23 @@ impl Dispersion {
     /// This dispersion's value in run `index`.
     pub fn draw(&self, seed: u64, index: u64) -> Result<Drawn, String> {
         let mut rng = stream(seed, index, &self.target);
-        if self.rule != Rule::Inertia {
-            return self.draw_from(&mut rng, index);
+        let drawn = match (&self.distribution, self.rule) {
+            // A list's entries are checked when the campaign is read.
+            (Distribution::Normal { .. }, Rule::Inertia) => self.draw_inertia(&mut rng, index)?,
+            _ => self.draw_from(&mut rng, index)?,
+        };
+        // What the reader's bound on the reach let through cannot be
+        // written into a run's scenario or its file.
+        if drawn.iter().any(|v| !v.is_finite()) {
+            return Err(format!("{}: a draw is not finite", self.target));
         }
-        // An inertia: the draws conditioned on a positive-definite matrix.
+        Ok(drawn)
+    }
+
+    /// An inertia's normal draws, conditioned on a positive-definite matrix.
+    fn draw_inertia(&self, rng: &mut ChaCha8Rng, index: u64) -> Result<Drawn, String> {
         for _ in 0..MAX_REDRAWS {
-            let v = self.draw_from(&mut rng, index)?;
+            let v = self.draw_from(rng, index)?;
             if positive_definite(&v) {
                 return Ok(v);
             }
@@ -66,8 +75,11 @@ impl Dispersion {
                 let mut v = mean.clone();
                 for i in 0..3 {
                     for j in i..3 {
-                        let d = sigma.get(3 * i + j).copied().unwrap_or(0.0) * normal(rng);
-                        let upper = v.get(3 * i + j).copied().unwrap_or(0.0) + d;
+                        let upper = normal_value(
+                            v.get(3 * i + j).copied().unwrap_or(0.0),
+                            sigma.get(3 * i + j).copied().unwrap_or(0.0),
+                            normal(rng),
+                        );
                         for k in [3 * i + j, 3 * j + i] {
                             if let Some(x) = v.get_mut(k) {
                                 *x = upper;
@@ -86,7 +98,7 @@ impl Dispersion {
                 .zip(sigma)
                 .map(|(m, s)| {
                     for _ in 0..MAX_REDRAWS {
-                        let v = m + s * normal(rng);
+                        let v = normal_value(*m, *s, normal(rng));
                         match truncate {
                             Some([low, high]) if !(*low < v && v < *high) => {}
                             _ => return Ok(v),
@@ -100,12 +112,12 @@ impl Dispersion {
                 .collect(),
             Distribution::LogNormal { median, sigma_log } => Ok(median
                 .iter()
-                .map(|m| m * (sigma_log * normal(rng)).exp())
+                .map(|m| lognormal_value(*m, *sigma_log, normal(rng)))
                 .collect()),
             Distribution::Uniform { low, high } => Ok(low
                 .iter()
                 .zip(high)
-                .map(|(l, h)| l + (h - l) * rng.random::<f64>())
+                .map(|(l, h)| uniform_value(*l, *h, rng.random::<f64>()))
                 .collect()),
             Distribution::List { values } => {
                 let len = values.len() as u64;

@@ -16,11 +16,13 @@
 
 #![warn(missing_docs)]
 
+mod distribution;
 mod draw;
 mod error;
 mod execute;
 mod folder;
 mod identity;
+mod per_entry;
 mod run;
 mod spec;
 mod summary;

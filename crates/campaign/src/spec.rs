@@ -7,15 +7,20 @@ use std::io::Read;
 use std::path::{Path, PathBuf};
 
 use dfacs_core::blocks::{self, Block, Kind};
-use dfacs_core::params::{DECLARED, Rule};
+use dfacs_core::error::Num;
+use dfacs_core::params::{DECLARED, Overrides, Params, Rule};
 use dfacs_files::MAX_CONTROLLER_BYTES;
 use dfacs_run::{Format, Prepared, Resolution, Source};
-use dfacs_scenario::{MAX_SCENARIO_BYTES, ParamsJson, RequirementSpec, Scenario, read_text};
+use dfacs_scenario::{
+    MAX_SCENARIO_BYTES, ParamsJson, RequirementSpec, Scenario, read_text, read_toml,
+};
 use serde::Deserialize;
 use serde_json::Value;
 use sha2::{Digest, Sha256};
 
+use crate::distribution::{Distribution, NORMAL_REACH};
 use crate::error::CampaignError;
+use crate::per_entry::{PerEntry, per_entry};
 use crate::target::{Path as TargetPath, Segment};
 
 /// Most runs a campaign may ask for.
@@ -60,16 +65,6 @@ pub enum DesignModel {
     Dispersed,
 }
 
-/// A scalar or one value per entry.
-#[derive(Clone, Debug, Deserialize)]
-#[serde(untagged)]
-enum PerEntry {
-    One(f64),
-    Each(Vec<f64>),
-    /// A matrix's three rows.
-    Rows(Vec<[f64; 3]>),
-}
-
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct DispersionFile {
@@ -84,27 +79,6 @@ struct DispersionFile {
     high: Option<PerEntry>,
     truncate: Option<[f64; 2]>,
     values: Option<Vec<PerEntry>>,
-}
-
-/// How a dispersed value is drawn; every vector has one value per entry
-/// of the target.
-#[derive(Clone, Debug, PartialEq)]
-pub enum Distribution {
-    /// `mean + sigma N(0, 1)` per entry, redrawn until inside `truncate`.
-    Normal {
-        mean: Vec<f64>,
-        sigma: Vec<f64>,
-        truncate: Option<[f64; 2]>,
-    },
-    /// `median exp(sigma_log N(0, 1))` per entry: keeps the median's sign.
-    LogNormal { median: Vec<f64>, sigma_log: f64 },
-    /// Uniform on `[low, high)` per entry.
-    Uniform { low: Vec<f64>, high: Vec<f64> },
-    /// Run `i` takes `values[i % len]`: a sweep, evenly covered.
-    List { values: Vec<Vec<f64>> },
-    /// A fresh seed per run, uniform on `[0, 2^53)` (exact in every JSON
-    /// reader and in TOML's integers).
-    Seed,
 }
 
 /// One dispersion, checked.
@@ -237,8 +211,8 @@ impl Campaign {
     pub fn load(path: &Path) -> Result<Self, CampaignError> {
         let origin = path.display().to_string();
         let text = read_file(path)?;
-        let file: CampaignFile = toml::from_str(&text)
-            .map_err(|e| CampaignError::Input(format!("{origin}: {}", e.message().trim_end())))?;
+        let file: CampaignFile =
+            read_toml(&text, &origin).map_err(|e| CampaignError::Input(e.to_string()))?;
         let bad = |field: &str, m: String| CampaignError::Input(format!("{origin}: {field}: {m}"));
         if file.runs == 0 || file.runs > MAX_RUNS {
             return Err(bad(
@@ -253,6 +227,15 @@ impl Campaign {
             return Err(bad(
                 "memory_bytes",
                 "must be a positive number of bytes".to_owned(),
+            ));
+        }
+        // A span JSON cannot hold would reach the scenario as `null`.
+        if let Some(span) = file.span
+            && !(span > 0.0 && span.is_finite())
+        {
+            return Err(bad(
+                "span",
+                format!("must be positive and finite, got {}", Num(span)),
             ));
         }
         if file.dispersions.len() > MAX_DISPERSIONS {
@@ -288,7 +271,9 @@ impl Campaign {
         if let (Some(span), Some(doc)) = (file.span, base.as_object_mut()) {
             doc.insert("span".to_owned(), Value::from(span));
         }
-        // The base as a run sees it: checked whole before any run.
+        // The base as a run sees it: checked whole before any run. The
+        // scenario as written passed, so what fails here is the campaign's
+        // span.
         let base_text = base.to_string();
         let resolved = Resolution::of(&Source::Text {
             text: &base_text,
@@ -296,7 +281,16 @@ impl Campaign {
             origin: &scenario_origin,
             folder: &scenario_folder,
         })
-        .map_err(|e| CampaignError::Input(e.to_string()))?
+        .map_err(|e| match file.span {
+            Some(span) => bad(
+                "span",
+                format!(
+                    "{} replaces the scenario's span, which refuses it: {e}",
+                    Num(span)
+                ),
+            ),
+            None => CampaignError::Input(e.to_string()),
+        })?
         .resolved;
         let (Some(_), Some(requirement)) =
             (&written.scenario.controller, resolved.requirement.clone())
@@ -314,11 +308,22 @@ impl Campaign {
         let mut dispersions: Vec<Dispersion> = Vec::with_capacity(file.dispersions.len());
         for (k, d) in file.dispersions.iter().enumerate() {
             let field = format!("dispersion[{k}] ({})", d.target);
-            let checked = Dispersion::check(d, &base, &base_params).map_err(|m| bad(&field, m))?;
-            if dispersions.iter().any(|o| o.target == checked.target) {
+            let checked = Dispersion::check(d, &base, &base_params, &resolved.params)
+                .map_err(|m| bad(&field, m))?;
+            // Two spellings of one value (`initial.dth_s`, `initial.dtheta_s`)
+            // would be two columns of the summary and one value flown.
+            let sets = checked.sets();
+            if let Some((j, other)) = dispersions
+                .iter()
+                .enumerate()
+                .find(|(_, o)| o.sets() == sets)
+            {
                 return Err(bad(
                     &field,
-                    "disperses a target already dispersed".to_owned(),
+                    format!(
+                        "disperses what dispersion[{j}] ({}) does: one dispersion per target",
+                        other.target
+                    ),
                 ));
             }
             dispersions.push(checked);
@@ -406,14 +411,15 @@ fn param_block(path: &TargetPath) -> Option<&'static Block> {
 }
 
 /// What `[initial]` entry a name sets: a block of x added to, or a
-/// quaternion's rotation vector (`dth_s`, `dtheta_s`) [rad].
-fn initial_entry(name: &str) -> Option<(usize, &'static str)> {
+/// quaternion's rotation vector (`dth_s`, `dtheta_s`) [rad]; with the
+/// block's name, one for both spellings.
+fn initial_entry(name: &str) -> Option<(usize, &'static str, &'static str)> {
     blocks::X.iter().find_map(|b| match (b.kind, b.angles) {
         (Kind::Quaternion, Some(angles)) => {
             let long = angles.replacen("dth_", "dtheta_", 1);
-            (name == angles || name == long).then_some((3, "rad"))
+            (name == angles || name == long).then_some((3, "rad", b.name))
         }
-        _ => (name == b.name).then_some((b.len, b.unit)),
+        _ => (name == b.name).then_some((b.len, b.unit, b.name)),
     })
 }
 
@@ -440,7 +446,7 @@ fn classify(path: &TargetPath) -> Result<Target, String> {
         }
         Some("initial") => match path.0.as_slice() {
             [_, Segment::Key(name)] => {
-                let (len, unit) = initial_entry(name).ok_or_else(|| {
+                let (len, unit, _) = initial_entry(name).ok_or_else(|| {
                     format!("`{name}` is no [initial] entry (a block of x or a rotation vector)")
                 })?;
                 Ok(Target::Initial { len, unit })
@@ -454,30 +460,6 @@ fn classify(path: &TargetPath) -> Result<Target, String> {
                 .to_owned(),
         ),
     }
-}
-
-fn per_entry(v: &PerEntry, len: usize, what: &str) -> Result<Vec<f64>, String> {
-    let out = match v {
-        PerEntry::One(x) => vec![*x; len],
-        PerEntry::Each(xs) if xs.len() == len => xs.clone(),
-        PerEntry::Rows(rows) if rows.len() * 3 == len => rows.concat(),
-        PerEntry::Each(xs) => {
-            return Err(format!(
-                "`{what}` has {} values for a target of {len}",
-                xs.len()
-            ));
-        }
-        PerEntry::Rows(rows) => {
-            return Err(format!(
-                "`{what}` has {} rows of 3 for a target of {len}",
-                rows.len()
-            ));
-        }
-    };
-    if out.iter().any(|x| !x.is_finite()) {
-        return Err(format!("`{what}` must be finite"));
-    }
-    Ok(out)
 }
 
 /// The base value at `path` (a parameter's resolved value, an initial
@@ -502,9 +484,15 @@ fn base_value(path: &TargetPath, base: &Value, base_params: &Value, len: usize) 
 }
 
 impl Dispersion {
-    fn check(d: &DispersionFile, base: &Value, base_params: &Value) -> Result<Self, String> {
+    fn check(
+        d: &DispersionFile,
+        base: &Value,
+        base_params: &Value,
+        params: &Params<f64>,
+    ) -> Result<Self, String> {
         let path = TargetPath::parse(&d.target)?;
         let target = classify(&path)?;
+        stray_key(d)?;
         let (len, unit, rule) = match &target {
             Target::Param(b, rule) => (b.len, b.unit, *rule),
             Target::Initial { len, unit } => (*len, *unit, Rule::Finite),
@@ -552,7 +540,9 @@ impl Dispersion {
                         || !mean.iter().all(|m| (low..=high).contains(m)))
                 {
                     return Err(format!(
-                        "`truncate` = [{low}, {high}] must be increasing and hold the mean"
+                        "`truncate` = [{}, {}] must be increasing and hold the mean",
+                        Num(low),
+                        Num(high)
                     ));
                 }
                 Distribution::Normal {
@@ -592,6 +582,15 @@ impl Dispersion {
                     .iter()
                     .map(|v| per_entry(v, len, "values"))
                     .collect::<Result<Vec<_>, _>>()?;
+                if let Target::Param(block, _) = &target {
+                    // Each entry as a run takes it, by the model's own rules
+                    // (an inertia symmetric and positive definite).
+                    for (k, v) in values.iter().enumerate() {
+                        Overrides(vec![(*block, v.clone())])
+                            .apply(params)
+                            .map_err(|e| format!("values[{k}]: {e}"))?;
+                    }
+                }
                 Distribution::List { values }
             }
             (other, _) => {
@@ -601,13 +600,14 @@ impl Dispersion {
             }
         };
         admissible(&distribution, rule)?;
-        let entries = match len {
+        let entries: Vec<String> = match len {
             1 => vec![d.target.clone()],
             9 => (0..9)
                 .map(|i| format!("{}[{}][{}]", d.target, i / 3, i % 3))
                 .collect(),
             _ => (0..len).map(|i| format!("{}[{i}]", d.target)).collect(),
         };
+        within_reach(&distribution, &entries)?;
         Ok(Self {
             target: d.target.clone(),
             path,
@@ -617,6 +617,88 @@ impl Dispersion {
             rule,
         })
     }
+
+    /// What the dispersion sets, one name for every spelling of it
+    /// (`initial.dth_s` and `initial.dtheta_s` set one block).
+    fn sets(&self) -> String {
+        match self.path.0.as_slice() {
+            [Segment::Key(root), Segment::Key(name)] if root == "initial" => initial_entry(name)
+                .map_or_else(|| self.target.clone(), |(_, _, b)| format!("initial.{b}")),
+            _ => self.target.clone(),
+        }
+    }
+}
+
+/// The keys each distribution takes beside `target`, `unit` and
+/// `distribution`.
+const KEYS: [(&str, &[&str]); 5] = [
+    ("normal", &["sigma", "mean", "truncate"]),
+    ("lognormal", &["sigma_log", "median"]),
+    ("uniform", &["low", "high"]),
+    ("list", &["values"]),
+    ("seed", &[]),
+];
+
+/// That `d` gives no key of another distribution (`sigma` on a
+/// lognormal), which would be silently ignored.
+fn stray_key(d: &DispersionFile) -> Result<(), String> {
+    let Some((_, takes)) = KEYS.iter().find(|(name, _)| *name == d.distribution) else {
+        return Ok(());
+    };
+    let given = [
+        ("mean", d.mean.is_some()),
+        ("sigma", d.sigma.is_some()),
+        ("median", d.median.is_some()),
+        ("sigma_log", d.sigma_log.is_some()),
+        ("low", d.low.is_some()),
+        ("high", d.high.is_some()),
+        ("truncate", d.truncate.is_some()),
+        ("values", d.values.is_some()),
+    ];
+    match given.iter().find(|(key, set)| *set && !takes.contains(key)) {
+        Some((key, _)) => {
+            let takes: Vec<String> = takes.iter().map(|k| format!("`{k}`")).collect();
+            Err(format!(
+                "`{key}` is no key of a {} dispersion (it takes {})",
+                d.distribution,
+                if takes.is_empty() {
+                    "none".to_owned()
+                } else {
+                    takes.join(", ")
+                }
+            ))
+        }
+        None => Ok(()),
+    }
+}
+
+/// That every value the distribution can draw is a finite number (and a
+/// lognormal's not zero): a draw that overflows could be neither flown
+/// nor written into its run's file.
+fn within_reach(distribution: &Distribution, entries: &[String]) -> Result<(), String> {
+    let lognormal = matches!(distribution, Distribution::LogNormal { .. });
+    let sampled = match distribution {
+        Distribution::Normal { .. } | Distribution::LogNormal { .. } => {
+            format!(" (within {NORMAL_REACH} sigma, the most the sampler draws)")
+        }
+        _ => String::new(),
+    };
+    let reach = distribution.reach();
+    for (entry, [low, high]) in entries.iter().zip(&reach) {
+        let beyond = if !(low.is_finite() && high.is_finite()) {
+            "beyond what a double holds"
+        } else if lognormal && (*low == 0.0 || *high == 0.0) {
+            "down to zero, which a lognormal must not reach"
+        } else {
+            continue;
+        };
+        return Err(format!(
+            "{entry}'s draws reach [{}, {}]{sampled}, {beyond}: narrow the distribution",
+            Num(*low),
+            Num(*high)
+        ));
+    }
+    Ok(())
 }
 
 /// How an inertia may be dispersed.

@@ -2,6 +2,7 @@
 //! `key.key` or `key[i]` segments (`params.assemblies[1].k_p`, `sensor[2].seed`),
 //! indices 0-based as in the scenario's error messages.
 
+use dfacs_core::blocks;
 use serde_json::{Map, Value};
 
 /// One step of a path.
@@ -28,6 +29,15 @@ impl Path {
                 Some((key, rest)) => {
                     let digits = rest.strip_suffix(']').ok_or_else(bad)?;
                     let i: usize = digits.parse().map_err(|_| bad())?;
+                    // One spelling per entry: `[01]` and `[+1]` would be
+                    // `[1]` under another name (another stream, another
+                    // summary column, one value flown).
+                    if digits != i.to_string() {
+                        return Err(format!(
+                            "`{text}`: write the index `{digits}` as `{i}` (no sign, no \
+                             leading zeros)"
+                        ));
+                    }
                     if i >= MAX_INDEX {
                         return Err(format!("`{text}`: index {i} is beyond {MAX_INDEX}"));
                     }
@@ -63,8 +73,9 @@ impl Path {
     }
 
     /// Writes `value` at this path in `doc`, making the tables on the way
-    /// (and an array of tables' entries up to the index: `assemblies =
-    /// [{}, {k_p = ...}]`) where `grow`; otherwise an array must already
+    /// (and an array of tables' entries up to the index, and a parameter
+    /// group's whole list, which `[params]` requires: `assemblies =
+    /// [{k_p = ...}, {}]`) where `grow`; otherwise an array must already
     /// hold the entry (the scenario's `[[sensor]]`s).
     pub fn set(&self, doc: &mut Value, value: Value, grow: bool) -> Result<(), String> {
         let mut at = doc;
@@ -87,7 +98,7 @@ impl Path {
                         return Err(format!("`{k}` is not an array of tables"));
                     };
                     if grow {
-                        while entries.len() <= *i {
+                        while entries.len() <= (*i).max(group_len(k).saturating_sub(1)) {
                             entries.push(Value::Object(Map::new()));
                         }
                     }
@@ -105,6 +116,18 @@ impl Path {
         }
         Ok(())
     }
+}
+
+/// How many instances the parameter group `key` has (`assemblies`: 2),
+/// zero for a key that is no group.
+fn group_len(key: &str) -> usize {
+    blocks::P
+        .iter()
+        .filter_map(|b| b.member)
+        .filter(|m| m.group == key)
+        .map(|m| m.instance)
+        .max()
+        .unwrap_or(0)
 }
 
 fn as_table(v: &mut Value) -> Result<&mut Map<String, Value>, String> {
@@ -126,6 +149,14 @@ mod tests {
         assert_eq!(
             doc,
             serde_json::json!({"params": {"m_S": 1.0, "assemblies": [{}, {"k_p": 0.5}]}})
+        );
+        // A group's whole list is made, as `[params]` requires.
+        let first = Path::parse("params.assemblies[0].k_p").expect("parses");
+        let mut doc = serde_json::json!({});
+        first.set(&mut doc, Value::from(0.5), true).expect("writes");
+        assert_eq!(
+            doc,
+            serde_json::json!({"params": {"assemblies": [{"k_p": 0.5}, {}]}})
         );
         assert_eq!(p.get_from(&doc, 0), Some(&Value::from(0.5)));
         let sensor = Path::parse("sensor[2].seed").expect("parses");
