@@ -150,6 +150,7 @@ mod tests {
             doc,
             serde_json::json!({"params": {"m_S": 1.0, "assemblies": [{}, {"k_p": 0.5}]}})
         );
+        assert_eq!(p.get_from(&doc, 0), Some(&Value::from(0.5)));
         // A group's whole list is made, as `[params]` requires.
         let first = Path::parse("params.assemblies[0].k_p").expect("parses");
         let mut doc = serde_json::json!({});
@@ -158,11 +159,10 @@ mod tests {
             doc,
             serde_json::json!({"params": {"assemblies": [{"k_p": 0.5}, {}]}})
         );
-        assert_eq!(p.get_from(&doc, 0), Some(&Value::from(0.5)));
         let sensor = Path::parse("sensor[2].seed").expect("parses");
         let mut one = serde_json::json!({"sensor": [{"name": "a"}]});
         assert!(sensor.set(&mut one, Value::from(3), false).is_err());
-        for bad in ["", "a..b", "a[x]", "a[1", "a b", "a[99]"] {
+        for bad in ["", "a..b", "a[x]", "a[1", "a b", "a[99]", "a[01]", "a[+1]"] {
             assert!(Path::parse(bad).is_err(), "{bad}");
         }
     }
