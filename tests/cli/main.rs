@@ -6,6 +6,7 @@ mod common;
 
 mod bounded_runs;
 mod campaign;
+mod campaign_file;
 mod cli_linearize;
 mod cli_rhs;
 mod controller_file;
