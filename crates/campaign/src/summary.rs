@@ -468,6 +468,44 @@ mod tests {
         }
     }
 
+    /// Rule 3: a figure that cannot be written (a full disk; here its
+    /// name taken by a folder) leaves no partial file, and a partial file
+    /// is hidden and unique to the process, as every other file's.
+    #[test]
+    fn a_figure_that_cannot_be_written_leaves_no_partial_file() {
+        let run = CampaignRun {
+            index: 0,
+            values: Vec::new(),
+            error: None,
+            metrics: Some(Metrics {
+                excursion: vec![[1e-6, 0.0, 0.0]],
+                gap_share: vec![[1e-3, 0.0, 0.0]],
+                axes: Vec::new(),
+                saturation: Vec::new(),
+                effort: Vec::new(),
+                loop_largest_modulus: Some(0.9),
+                requirement_met: true,
+                pass: true,
+            }),
+        };
+        let identity: Identity = serde_json::from_value(serde_json::json!({
+            "name": "test", "campaign_sha256": "", "scenario_sha256": "", "runs": 1,
+            "dispersions": [],
+            "requirement": {"band": [1e-4, 3e-2], "test_masses": [1], "axes": ["x"]},
+            "program_version": "", "model_derive_sha256": "",
+        }))
+        .unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::create_dir(dir.path().join("metrics.png")).unwrap();
+        let list = [&run];
+        assert!(figures(dir.path(), &identity, &list, &metric_columns(&list)).is_err());
+        let left: Vec<String> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        assert_eq!(left, ["metrics.png"], "only the folder in the way is left");
+    }
+
     #[test]
     fn both_figures_are_written_and_an_unfinished_run_skipped() {
         let axis = |ratio: f64| AxisMetric {

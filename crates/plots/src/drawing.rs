@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
-use dfacs_files::write_atomic;
+use dfacs_files::{partial_path, write_atomic};
 use plotters::coord::Shift;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
@@ -232,12 +232,21 @@ pub(crate) fn write_png_and_svg(
     figure: &impl Drawable,
 ) -> Result<[PathBuf; 2], PlotError> {
     register_font()?;
-    // The bitmap backend picks its encoder from the extension, so the
-    // partial file is `STEM.partial.png`.
     let png = dir.join(format!("{stem}.png"));
-    let partial = dir.join(format!("{stem}.partial.png"));
-    figure.draw(glyphs::Glyphs(BitMapBackend::new(&partial, pixels)).into_drawing_area())?;
-    std::fs::rename(&partial, &png).map_err(plot_error)?;
+    // Hidden and unique to the process, as `write_atomic`'s partial files;
+    // the bitmap backend picks its encoder from the extension, so it ends
+    // in `.png` (`.STEM.png.PID.partial.png`).
+    let mut partial = partial_path(&png).into_os_string();
+    partial.push(".png");
+    let partial = PathBuf::from(partial);
+    let drawn = figure
+        .draw(glyphs::Glyphs(BitMapBackend::new(&partial, pixels)).into_drawing_area())
+        .and_then(|()| std::fs::rename(&partial, &png).map_err(plot_error));
+    if drawn.is_err() {
+        // A full disk leaves no partial file behind.
+        let _ = std::fs::remove_file(&partial);
+    }
+    drawn?;
     let svg = dir.join(format!("{stem}.svg"));
     let mut text = String::new();
     figure.draw(SVGBackend::with_string(&mut text, pixels).into_drawing_area())?;
