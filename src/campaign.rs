@@ -8,7 +8,7 @@ use std::sync::atomic::Ordering;
 use std::time::Instant;
 
 use dfacs_campaign::{Campaign, CampaignFolder, Identity, Shard, merge};
-use dfacs_campaign::{Progress as Done, fly_pending};
+use dfacs_campaign::{Progress as Done, fly_pending, threads};
 use dfacs_core::Kind;
 
 use crate::failure::Failure;
@@ -78,6 +78,7 @@ pub fn run(command: &CampaignCommand) -> Result<(), Failure> {
 
 fn fly(args: &RunArgs) -> Result<(), Failure> {
     let stop = crate::signals::install()?;
+    let jobs = threads(args.jobs).map_err(|e| Failure::of(&e))?;
     let campaign = Campaign::load(&args.campaign).map_err(|e| Failure::of(&e))?;
     if let Some(i) = args.index.iter().find(|i| **i >= campaign.runs) {
         return Err(Failure::input(format!(
@@ -91,17 +92,25 @@ fn fly(args: &RunArgs) -> Result<(), Failure> {
         only.dedup();
         only
     });
+    if let Some(shard) = args.shard
+        && let Some(i) = args.index.iter().find(|i| !shard.holds(**i))
+    {
+        return Err(Failure::input(format!(
+            "--index {i} is not in --shard {}/{} (its runs i have i % {} == {}): give the \
+             indices of the shard, or no --shard",
+            shard.index, shard.count, shard.count, shard.index
+        )));
+    }
     let identity = Identity::of(&campaign, args.shard, only);
     let dir = args
         .output
         .clone()
         .unwrap_or_else(|| Path::new("runs").join(crate::simulate::folder_name(&campaign.name)));
-    let jobs = if args.jobs == 0 {
-        std::thread::available_parallelism().map_or(1, usize::from)
-    } else {
-        args.jobs
-    };
-    campaign.check_jobs(jobs).map_err(|e| Failure::of(&e))?;
+    // The memory check counts the runs that can fly at once.
+    let selected = identity.indices().count();
+    campaign
+        .check_jobs(jobs.min(selected))
+        .map_err(|e| Failure::of(&e))?;
     let folder = CampaignFolder::open(&dir, identity, args.resume).map_err(|e| Failure::of(&e))?;
     let bar = Mutex::new(Progress::new(&campaign.name, args.quiet));
     let started = Instant::now();
@@ -125,21 +134,25 @@ fn fly(args: &RunArgs) -> Result<(), Failure> {
         return Err(Failure::new(
             Kind::Interrupted,
             format!(
-                "the campaign was interrupted after {} of {} runs; {} holds them, and `dfacs \
-                 campaign run {} -o {} --resume{}` flies the rest",
+                // Not in backquotes, which the reporter cuts as echoes of
+                // the input: the whole command, to be copied.
+                "the campaign was interrupted after {} of {} runs; {} holds them, and this \
+                 flies the rest: dfacs campaign run {} -o {} --resume{}",
                 done.done,
                 done.pending,
                 dir.display(),
                 args.campaign.display(),
                 dir.display(),
-                args.shard.map_or(String::new(), |s| format!(
-                    " --shard {}/{}",
-                    s.index, s.count
-                ))
+                folder.identity.selection()
             ),
         ));
     }
-    finish(&folder, args.quiet, Some((done, wall, jobs)))
+    let flown_at_once = jobs.min(usize::try_from(done.pending).unwrap_or(usize::MAX));
+    finish(
+        &folder,
+        args.quiet,
+        Some((done, wall, flown_at_once.max(1))),
+    )
 }
 
 /// Summarises a folder whose runs are all in, and reports.

@@ -11,7 +11,7 @@ fuzz_target!(|text: &str| {
         let _ = scenario.resolve(
             "fuzz input",
             std::path::Path::new(""),
-            dfacs_files::read_controller,
+            &dfacs_files::read_controller,
         );
     }
 });

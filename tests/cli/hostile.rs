@@ -30,7 +30,7 @@ const DFACS: &str = env!("CARGO_BIN_EXE_dfacs");
 const GUARD: Duration = Duration::from_secs(60);
 
 /// Waits for `child` at most `limit`; kills it and fails the test beyond.
-fn finish(mut child: Child, limit: Duration, what: &str) -> Output {
+pub(crate) fn finish(mut child: Child, limit: Duration, what: &str) -> Output {
     let start = Instant::now();
     loop {
         match child.try_wait().expect("child status") {
@@ -48,7 +48,7 @@ fn finish(mut child: Child, limit: Duration, what: &str) -> Output {
     }
 }
 
-fn spawn(args: &[&str]) -> Child {
+pub(crate) fn spawn(args: &[&str]) -> Child {
     common::with_default_signals(&mut Command::new(DFACS))
         .args(args)
         .stdin(Stdio::null())

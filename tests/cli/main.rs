@@ -5,6 +5,7 @@
 mod common;
 
 mod campaign;
+mod campaign_folder;
 mod cli_linearize;
 mod cli_rhs;
 mod controller_file;

@@ -22,10 +22,28 @@ pub struct Progress {
     pub pending: u64,
 }
 
+/// Most runs flown at once (`--jobs`): each takes a thread, started
+/// before the first run, so a pool far past the cores only costs time.
+pub const MAX_JOBS: usize = 1024;
+
+/// The threads `jobs` asks for (0: one per core), refused above
+/// [`MAX_JOBS`] before any work.
+pub fn threads(jobs: usize) -> Result<usize, CampaignError> {
+    match jobs {
+        0 => Ok(std::thread::available_parallelism().map_or(1, usize::from)),
+        n if n > MAX_JOBS => Err(CampaignError::Input(format!(
+            "--jobs {n}: at most {MAX_JOBS} runs fly at once (a thread each; this machine has \
+             {} cores)",
+            std::thread::available_parallelism().map_or(1, usize::from)
+        ))),
+        n => Ok(n),
+    }
+}
+
 /// Flies `folder`'s pending runs of `campaign` on `jobs` threads (0: one
-/// per core), calling `report` after each run is written; stops starting
-/// runs once `stop` is set (the runs in flight stop at their next step and
-/// are not written).
+/// per core; never more than the runs pending), calling `report` after
+/// each run is written; stops starting runs once `stop` is set (the runs
+/// in flight stop at their next step and are not written).
 pub fn fly_pending(
     campaign: &Campaign,
     folder: &CampaignFolder,
@@ -35,7 +53,7 @@ pub fn fly_pending(
 ) -> Result<Progress, CampaignError> {
     let pending = folder.pending();
     let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(jobs)
+        .num_threads(threads(jobs)?.min(pending.len()).max(1))
         .build()
         .map_err(|e| CampaignError::Io(format!("cannot start the run threads: {e}")))?;
     let (done, failed) = (AtomicU64::new(0), AtomicU64::new(0));

@@ -28,35 +28,70 @@ pub struct CampaignFolder {
     _lock: File,
 }
 
+/// A failure writing into a folder already taken (a full disk): the run
+/// failed, not its input.
 fn at(dir: &Path) -> impl Fn(io::Error) -> CampaignError + '_ {
     move |e| CampaignError::Io(format!("{}: {e}", dir.display()))
 }
 
+/// A folder the command names that cannot be taken (missing, a file, a
+/// name too long, no permission): refused input, as `simulate`'s run
+/// folder is.
+fn taking(dir: &Path) -> impl Fn(io::Error) -> CampaignError + '_ {
+    move |e| {
+        CampaignError::Input(format!(
+            "cannot take the campaign folder {}: {e}",
+            dir.display()
+        ))
+    }
+}
+
 /// The advisory lock on `dir`, held by one campaign process at a time.
 fn lock(dir: &Path) -> Result<File, CampaignError> {
-    let lock = File::open(dir).map_err(at(dir))?;
+    if dir.exists() && !dir.is_dir() {
+        return Err(CampaignError::Input(format!(
+            "{} is a file, not a campaign folder: choose another with -o",
+            dir.display()
+        )));
+    }
+    let lock = File::open(dir).map_err(taking(dir))?;
     lock.try_lock().map_err(|e| match e {
         fs::TryLockError::WouldBlock => CampaignError::Input(format!(
             "{} is in use by another campaign process",
             dir.display()
         )),
-        fs::TryLockError::Error(e) => at(dir)(e),
+        fs::TryLockError::Error(e) => taking(dir)(e),
     })?;
     Ok(lock)
 }
 
 fn read_json<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<T, CampaignError> {
     let text = fs::read_to_string(path)
-        .map_err(|e| CampaignError::Io(format!("{}: {e}", path.display())))?;
+        .map_err(|e| CampaignError::Input(format!("cannot read {}: {e}", path.display())))?;
     serde_json::from_str(&text)
         .map_err(|e| CampaignError::Input(format!("{}: {e}", path.display())))
 }
 
+/// A run file as the campaign's reader takes it; an unreadable one (torn
+/// by a crash or a full disk outside `write_atomic`, or empty) with what
+/// to do about it.
+fn read_run(path: &Path) -> Result<CampaignRun, CampaignError> {
+    read_json(path).map_err(|e| {
+        CampaignError::Input(format!(
+            "{e}: the run file is torn or empty; `dfacs campaign run ... --resume` on its \
+             folder flies the run again (or delete the file)"
+        ))
+    })
+}
+
 impl CampaignFolder {
     /// Takes `dir` for `identity`: a new or empty folder, or, with
-    /// `resume`, one holding the same campaign and shard.
+    /// `resume`, one holding the same campaign and shard. A folder refused
+    /// is left as it was: nothing is created in it.
     pub fn open(dir: &Path, identity: Identity, resume: bool) -> Result<Self, CampaignError> {
-        fs::create_dir_all(dir.join(RUNS)).map_err(at(dir))?;
+        if !dir.exists() {
+            fs::create_dir_all(dir).map_err(taking(dir))?;
+        }
         let lock = lock(dir)?;
         let identity_path = dir.join(IDENTITY);
         if identity_path.exists() {
@@ -73,34 +108,43 @@ impl CampaignFolder {
                 || found.shard != identity.shard
                 || found.only != identity.only
             {
+                let runs = |i: &Identity| match i.selection() {
+                    s if s.is_empty() => "all runs".to_owned(),
+                    s => s.trim_start().to_owned(),
+                };
                 return Err(CampaignError::Input(format!(
-                    "{} holds another campaign or shard (campaign sha256 {}, shard {:?}) than \
-                     this one (sha256 {}, shard {:?}): a folder holds one campaign",
+                    "{} holds another campaign or shard (campaign sha256 {}, scenario sha256 \
+                     {}, {}) than this one (campaign sha256 {}, scenario sha256 {}, {}): a \
+                     folder holds one campaign",
                     dir.display(),
                     found.campaign_sha256,
-                    found.shard,
+                    found.scenario_sha256,
+                    runs(&found),
                     identity.campaign_sha256,
-                    identity.shard
+                    identity.scenario_sha256,
+                    runs(&identity)
                 )));
             }
         } else {
             let stray = fs::read_dir(dir)
-                .map_err(at(dir))?
+                .map_err(taking(dir))?
                 .filter_map(Result::ok)
                 .map(|e| e.file_name().to_string_lossy().into_owned())
                 .find(|n| n != RUNS);
-            let runs_empty = fs::read_dir(dir.join(RUNS))
-                .map_err(at(dir))?
-                .next()
-                .is_none();
+            let runs_empty = match fs::read_dir(dir.join(RUNS)) {
+                Ok(mut entries) => entries.next().is_none(),
+                Err(e) if e.kind() == io::ErrorKind::NotFound => true,
+                Err(e) => return Err(taking(dir)(e)),
+            };
             if let Some(name) = stray.or((!runs_empty).then(|| format!("{RUNS}/..."))) {
                 return Err(CampaignError::Input(format!(
                     "{} holds {name} but no campaign: a campaign folder is new or empty",
                     dir.display()
                 )));
             }
-            write_json(&identity_path, &identity).map_err(at(dir))?;
+            write_json(&identity_path, &identity).map_err(taking(dir))?;
         }
+        fs::create_dir_all(dir.join(RUNS)).map_err(taking(dir))?;
         Ok(Self {
             dir: dir.to_path_buf(),
             identity,
@@ -133,11 +177,16 @@ impl CampaignFolder {
         write_json(&Self::run_path(&self.dir, run.index), run).map_err(at(&self.dir))
     }
 
-    /// The runs of this folder not yet finished.
+    /// The runs of this folder not yet finished: without a file, or with
+    /// one the campaign's reader cannot take (torn, empty), which flying
+    /// the run replaces.
     pub fn pending(&self) -> Vec<u64> {
         self.identity
             .indices()
-            .filter(|i| !Self::run_path(&self.dir, *i).exists())
+            .filter(|i| {
+                let path = Self::run_path(&self.dir, *i);
+                !path.exists() || read_run(&path).is_err()
+            })
             .collect()
     }
 
@@ -161,7 +210,7 @@ fn read_runs(dir: &Path, identity: &Identity) -> Result<BTreeMap<u64, CampaignRu
         if path.extension().is_some_and(|e| e == "partial") {
             continue;
         }
-        let run: CampaignRun = read_json(&path)?;
+        let run = read_run(&path)?;
         let expected = CampaignFolder::run_path(dir, run.index);
         if expected != path
             || run.index >= identity.runs

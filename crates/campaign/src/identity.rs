@@ -108,6 +108,19 @@ impl Identity {
         })
     }
 
+    /// Which runs this folder holds as the options that select them
+    /// (` --shard K/N --index I ...`; empty for all), for the command that
+    /// resumes it and the messages that compare folders.
+    pub fn selection(&self) -> String {
+        let mut out = self.shard.map_or(String::new(), |s| {
+            format!(" --shard {}/{}", s.index, s.count)
+        });
+        for i in self.only.iter().flatten() {
+            out += &format!(" --index {i}");
+        }
+        out
+    }
+
     /// That `other` is of the same campaign, program and model.
     pub(crate) fn same_campaign(&self, other: &Identity) -> bool {
         let key = |i: &Identity| {

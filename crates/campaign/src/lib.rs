@@ -16,18 +16,20 @@
 
 #![warn(missing_docs)]
 
+mod controller;
 mod draw;
 mod error;
 mod execute;
 mod folder;
 mod identity;
+mod real;
 mod run;
 mod spec;
 mod summary;
 mod target;
 
 pub use error::CampaignError;
-pub use execute::{Progress, fly_pending};
+pub use execute::{MAX_JOBS, Progress, fly_pending, threads};
 pub use folder::{CampaignFolder, merge};
 pub use identity::{DispersionColumns, Identity, Shard};
 pub use run::{AxisMetric, CampaignRun, Metrics};

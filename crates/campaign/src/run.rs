@@ -4,9 +4,12 @@
 use std::sync::atomic::AtomicBool;
 
 use dfacs_files::Status;
-use dfacs_run::{Flown, FlyOptions, Format, Prepared, Scope, Source, Stability, Verdict};
+use dfacs_run::{
+    Error, Flown, FlyOptions, Format, Prepared, Resolution, Scope, Source, Stability, Verdict,
+};
 use serde::{Deserialize, Serialize};
 
+use crate::controller::ControllerSnapshot;
 use crate::spec::Campaign;
 
 /// A judged axis of one run: its worst log bin against the requirement,
@@ -18,14 +21,18 @@ pub struct AxisMetric {
     /// 0, 1, 2 for x, y, z (ORF).
     pub axis: usize,
     /// The largest ASD over the requirement among the bins judged.
+    #[serde(with = "crate::real")]
     pub worst_ratio: f64,
     /// Where the worst bin lies [Hz].
+    #[serde(with = "crate::real")]
     pub worst_at_hz: f64,
     /// No bin violates (`compliance.json`'s rule).
     pub pass: bool,
     /// The bins judged: centre [Hz] and ASD [m/s^2/sqrt(Hz)].
+    #[serde(with = "crate::real")]
     pub frequency: Vec<f64>,
     /// The bins' ASD [m/s^2/sqrt(Hz)].
+    #[serde(with = "crate::real")]
     pub asd: Vec<f64>,
 }
 
@@ -33,20 +40,24 @@ pub struct AxisMetric {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Metrics {
     /// Largest |r_M| per ORF axis, per test mass [m].
+    #[serde(with = "crate::real")]
     pub excursion: Vec<[f64; 3]>,
     /// `excursion / gap` per axis, per test mass.
+    #[serde(with = "crate::real")]
     pub gap_share: Vec<[f64; 3]>,
     /// Each judged axis's ASD against the requirement.
     pub axes: Vec<AxisMetric>,
     /// Per controller output: the share of control samples it was saturated.
+    #[serde(with = "crate::real")]
     pub saturation: Vec<(String, f64)>,
     /// Per block of u: the RMS over the control samples of its norm as
     /// applied (command and noise) [its unit].
+    #[serde(with = "crate::real")]
     pub effort: Vec<f64>,
     /// The largest closed-loop pole modulus of the loop flown on the run's
     /// truth model: 1 or more is unstable (null: not analysed, a
     /// multi-rate loop; absent from runs recorded before it was kept).
-    #[serde(default)]
+    #[serde(default, with = "crate::real")]
     pub loop_largest_modulus: Option<f64>,
     /// Every judged axis passes.
     pub requirement_met: bool,
@@ -55,12 +66,15 @@ pub struct Metrics {
     pub pass: bool,
 }
 
-/// One run as its file `runs/NNNNNN.json` holds it.
+/// One run as its file `runs/NNNNNN.json` holds it: a value that is not
+/// finite is written as `"inf"`, `"-inf"` or `"nan"` (`crate::real`), so
+/// that the file is read back whatever was drawn.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CampaignRun {
     /// The run's index in its campaign.
     pub index: u64,
     /// Each dispersion's value, in campaign order.
+    #[serde(with = "crate::real")]
     pub values: Vec<Vec<f64>>,
     /// Why the run did not finish (an inadmissible draw, a failed design
     /// or integration); the campaign goes on.
@@ -93,8 +107,10 @@ impl Campaign {
         };
         let origin = format!("{} run {index}", self.scenario_origin);
         let text = doc.to_string();
-        let source = self.run_source(&text, &origin);
-        let ready = match Prepared::new(&source) {
+        let ready = match self
+            .resolution(&text, &origin)
+            .and_then(Prepared::from_resolution)
+        {
             Ok(r) => r,
             Err(e) => return failed(values, e.message),
         };
@@ -120,14 +136,19 @@ impl Campaign {
         }
     }
 
-    /// A run's dispersed scenario document as the run library reads it.
-    pub(crate) fn run_source<'a>(&'a self, text: &'a str, origin: &'a str) -> Source<'a> {
-        Source::Text {
+    /// A run's dispersed scenario document resolved by the run library,
+    /// with the controller file read when the campaign was loaded.
+    pub(crate) fn resolution(&self, text: &str, origin: &str) -> Result<Resolution, Error> {
+        let source = Source::Text {
             text,
             format: Format::Json,
             origin,
             folder: &self.scenario_folder,
-        }
+        };
+        Resolution::of_with(
+            &source,
+            &ControllerSnapshot::reader(self.controller.as_ref()),
+        )
     }
 }
 

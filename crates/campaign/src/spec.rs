@@ -3,18 +3,17 @@
 //! what it disperses (its unit, its size and the parameter's
 //! admissibility rule).
 
-use std::io::Read;
 use std::path::{Path, PathBuf};
 
 use dfacs_core::blocks::{self, Block, Kind};
 use dfacs_core::params::{DECLARED, Rule};
-use dfacs_files::MAX_CONTROLLER_BYTES;
 use dfacs_run::{Format, Prepared, Resolution, Source};
-use dfacs_scenario::{MAX_SCENARIO_BYTES, ParamsJson, RequirementSpec, Scenario, read_text};
+use dfacs_scenario::{MAX_SCENARIO_BYTES, ParamsJson, RequirementSpec, read_text};
 use serde::Deserialize;
 use serde_json::Value;
 use sha2::{Digest, Sha256};
 
+use crate::controller::ControllerSnapshot;
 use crate::error::CampaignError;
 use crate::target::{Path as TargetPath, Segment};
 
@@ -160,6 +159,8 @@ pub struct Campaign {
     pub memory_bytes: f64,
     /// The base's requirement, as its scenario gives it.
     pub requirement: RequirementSpec,
+    /// The controller file the scenario names, read once: what every run flies.
+    pub(crate) controller: Option<ControllerSnapshot>,
 }
 
 /// The default bound on the memory of the runs flown at once [bytes].
@@ -170,27 +171,16 @@ fn hex(digest: &[u8]) -> String {
 }
 
 /// SHA-256 of the scenario's bytes and of the controller file it names
-/// (found from `folder`), so that a folder's identity changes with either.
-fn scenario_sha256(
-    text: &str,
-    scenario: &Scenario,
-    folder: &Path,
-) -> Result<String, CampaignError> {
+/// (as read once, [`ControllerSnapshot`]), so that a folder's identity
+/// changes with either.
+fn scenario_sha256(text: &str, controller: Option<&ControllerSnapshot>) -> String {
     let mut digest = Sha256::new();
     digest.update(text.as_bytes());
-    if let Some(file) = scenario.controller.as_ref().and_then(|c| c.file.as_ref()) {
-        let path = folder.join(file);
-        let fail = |e: std::io::Error| {
-            CampaignError::Input(format!("cannot read {}: {e}", path.display()))
-        };
-        let mut bytes = Vec::new();
-        std::fs::File::open(&path)
-            .and_then(|f| f.take(MAX_CONTROLLER_BYTES + 1).read_to_end(&mut bytes))
-            .map_err(fail)?;
+    if let Some(controller) = controller {
         digest.update(b"\0controller file\0");
-        digest.update(&bytes);
+        digest.update(&controller.bytes);
     }
-    Ok(hex(&digest.finalize()))
+    hex(&digest.finalize())
 }
 
 impl Campaign {
@@ -199,7 +189,7 @@ impl Campaign {
         let bad = |m: String| CampaignError::Input(format!("{}: dispersion: {m}", self.origin));
         let (_, doc) = self.scenario(0).map_err(bad)?;
         let text = doc.to_string();
-        Resolution::of(&self.run_source(&text, &self.scenario_origin))
+        self.resolution(&text, &self.scenario_origin)
             .map_err(|e| bad(format!("run 0's scenario is refused: {e}")))
     }
 
@@ -326,6 +316,7 @@ impl Campaign {
         if file.design == DesignModel::Nominal {
             design_on_nominal(&mut base, &base_params, &dispersions)?;
         }
+        let controller = ControllerSnapshot::read(&written.scenario, &scenario_folder)?;
         let campaign = Self {
             name: file.name,
             origin: origin.clone(),
@@ -334,13 +325,14 @@ impl Campaign {
             design: file.design,
             dispersions,
             campaign_sha256: hex(&Sha256::digest(text.as_bytes())),
-            scenario_sha256: scenario_sha256(&scenario_text, &written.scenario, &scenario_folder)?,
+            scenario_sha256: scenario_sha256(&scenario_text, controller.as_ref()),
             scenario_origin,
             scenario_folder,
             base,
             base_params,
             memory_bytes: file.memory_bytes.unwrap_or(DEFAULT_MEMORY_BYTES),
             requirement,
+            controller,
         };
         // A target the scenario cannot take (a seed of a table it lacks)
         // is refused before any run.

@@ -184,10 +184,14 @@ fn computation_delay(value: &DMatrix<f64>) -> Result<usize, FileError> {
 
 /// Reads a controller file by its extension.
 pub fn read(path: &Path) -> Result<ControllerFile, FileError> {
-    let extension = path.extension().and_then(|e| e.to_str()).unwrap_or("");
-    if !EXTENSIONS.contains(&extension) {
-        return Err(err("", format!("{}: {KINDS}", path.display())));
-    }
+    parse_at(path, &read_bytes(path)?)
+}
+
+/// The bytes of the controller file at `path`, its kind and size checked:
+/// what [`read`] parses, for a caller that keeps them (a campaign reads
+/// its controller file once and flies those bytes in every run).
+pub fn read_bytes(path: &Path) -> Result<Vec<u8>, FileError> {
+    extension_of(path)?;
     let file = std::fs::File::open(path)
         .map_err(|e| err("", format!("cannot read {}: {e}", path.display())))?;
     let mut bytes = Vec::new();
@@ -203,10 +207,26 @@ pub fn read(path: &Path) -> Result<ControllerFile, FileError> {
             ),
         ));
     }
-    parse(&bytes, extension).map_err(|e| FileError {
+    Ok(bytes)
+}
+
+/// Parses `bytes` as the controller file at `path` ([`read_bytes`]'s),
+/// naming the file in messages.
+pub fn parse_at(path: &Path, bytes: &[u8]) -> Result<ControllerFile, FileError> {
+    parse(bytes, extension_of(path)?).map_err(|e| FileError {
         message: format!("{} (in {})", e.message, path.display()),
         ..e
     })
+}
+
+/// The extension of a controller file's path, one of [`EXTENSIONS`].
+fn extension_of(path: &Path) -> Result<&str, FileError> {
+    let extension = path.extension().and_then(|e| e.to_str()).unwrap_or("");
+    if EXTENSIONS.contains(&extension) {
+        Ok(extension)
+    } else {
+        Err(err("", format!("{}: {KINDS}", path.display())))
+    }
 }
 
 /// Reads the bytes of a controller file of `extension` (`npz`, `json`,

@@ -37,7 +37,8 @@ pub use closed_loop::{
     write_spectra,
 };
 pub use controller_file::{
-    parse as parse_controller, read as read_controller, write_npz as write_controller_npz,
+    parse as parse_controller, parse_at as parse_controller_at, read as read_controller,
+    read_bytes as read_controller_bytes, write_npz as write_controller_npz,
 };
 pub use controller_value::MAX_CONTROLLER_BYTES;
 pub use frequency_domain::{

@@ -5,7 +5,9 @@
 use std::path::{Path, PathBuf};
 
 use dfacs_files::read_controller;
-use dfacs_scenario::{InputError, MAX_SCENARIO_BYTES, Resolved, RunInputs, Scenario, read_text};
+use dfacs_scenario::{
+    InputError, MAX_SCENARIO_BYTES, ReadController, Resolved, RunInputs, Scenario, read_text,
+};
 
 use crate::error::Error;
 
@@ -66,9 +68,15 @@ pub struct Resolution {
 impl Resolution {
     /// Reads `source` (at most [`MAX_SCENARIO_BYTES`]), parses and resolves it.
     pub fn of(source: &Source<'_>) -> Result<Self, Error> {
+        Self::of_with(source, &read_controller)
+    }
+
+    /// [`Resolution::of`] with the controller file read by `read_file` (a
+    /// campaign's, which flies the bytes it read once in every run).
+    pub fn of_with(source: &Source<'_>, read_file: ReadController<'_>) -> Result<Self, Error> {
         let (origin, scenario, folder) = read(source)?;
         let (resolved, inputs) = scenario
-            .resolve(&origin, &folder, read_controller)
+            .resolve(&origin, &folder, read_file)
             .map_err(|e| Error::input(e.to_string()))?;
         Ok(Self {
             origin,

@@ -39,5 +39,6 @@ impl std::fmt::Display for FileError {
     }
 }
 
-/// Reads the controller file at a path (`dfacs_files::read_controller`).
-pub type ReadController = fn(&Path) -> Result<ControllerFile, FileError>;
+/// Reads the controller file at a path (`dfacs_files::read_controller`, or
+/// a campaign's copy read once).
+pub type ReadController<'a> = &'a dyn Fn(&Path) -> Result<ControllerFile, FileError>;

@@ -269,7 +269,7 @@ impl ControllerSpec {
     fn source(
         &self,
         folder: &Path,
-        read: ReadController,
+        read: ReadController<'_>,
         notes: &mut Vec<String>,
     ) -> Result<(ControllerSource, usize), FieldError> {
         let delay = self.computation_delay.map(|d| d as usize);
@@ -431,7 +431,7 @@ impl LoopSpec {
         design: Option<&DesignSpec>,
         truth: &Params<f64>,
         folder: &Path,
-        read: ReadController,
+        read: ReadController<'_>,
         notes: &mut Vec<String>,
     ) -> Result<Self, FieldError> {
         if sensors.len() > MAX_SENSORS {

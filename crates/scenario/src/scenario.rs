@@ -166,7 +166,7 @@ impl Scenario {
         &self,
         origin: &str,
         folder: &Path,
-        read: ReadController,
+        read: ReadController<'_>,
     ) -> Result<(Resolved, RunInputs), ScenarioError> {
         let bad = |field: &str, message: String| ScenarioError {
             origin: origin.to_owned(),
