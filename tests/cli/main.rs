@@ -7,6 +7,7 @@ mod common;
 mod bounded_runs;
 mod campaign;
 mod campaign_file;
+mod campaign_folder;
 mod cli_linearize;
 mod cli_rhs;
 mod controller_file;

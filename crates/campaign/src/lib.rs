@@ -16,6 +16,7 @@
 
 #![warn(missing_docs)]
 
+mod controller;
 mod distribution;
 mod draw;
 mod error;
@@ -23,13 +24,14 @@ mod execute;
 mod folder;
 mod identity;
 mod per_entry;
+mod real;
 mod run;
 mod spec;
 mod summary;
 mod target;
 
 pub use error::CampaignError;
-pub use execute::{Progress, fly_pending};
+pub use execute::{MAX_JOBS, Progress, fly_pending, threads};
 pub use folder::{CampaignFolder, merge};
 pub use identity::{DispersionColumns, Identity, Shard};
 pub use run::{AxisMetric, CampaignRun, Metrics};
