@@ -47,6 +47,6 @@ pub fn check(bytes: &[u8], extension: &'static str) {
     }
     INPUT.with(|input| *input.borrow_mut() = (bytes.to_vec(), extension));
     if let Some(scenario) = scenario(extension) {
-        let _ = scenario.resolve("fuzz scenario", Path::new(""), read);
+        let _ = scenario.resolve("fuzz scenario", Path::new(""), &read);
     }
 }

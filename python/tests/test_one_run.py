@@ -107,6 +107,8 @@ def test_an_unstable_loop_warns(tmp_path):
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         warnings.filterwarnings("ignore", category=dfacs.UnstableLoopWarning)
+        # A 30 s run cannot resolve the requirement's 0.1-30 mHz band: said, as it must be.
+        warnings.filterwarnings("ignore", "the requirement is not judged", dfacs.RunWarning)
         dfacs.simulate(scenario)
 
 
