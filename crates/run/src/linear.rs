@@ -111,7 +111,7 @@ pub(crate) fn fastest_parameter(params: &Params<f64>, e: &DiscreteError) -> Stri
     };
     let flat = params.to_flat();
     let moved = |block: &blocks::Block| {
-        let mut halved = flat.clone();
+        let mut halved = flat;
         entries_mut(&mut halved, block)
             .iter_mut()
             .for_each(|v| *v *= 0.5);

@@ -70,7 +70,7 @@ pub fn squarings(norm: f64) -> u32 {
 /// one LU solve beyond them.
 pub fn expm(m: &DMatrix<f64>) -> Result<DMatrix<f64>, ExpmError> {
     let norm = m.column_iter().map(|c| c.abs().sum()).fold(0.0, f64::max);
-    if !(norm <= NORM_BOUND) || m.iter().any(|v| !v.is_finite()) {
+    if norm.is_nan() || norm > NORM_BOUND || m.iter().any(|v| !v.is_finite()) {
         return Err(ExpmError::Norm(norm));
     }
     let s = squarings(norm);
