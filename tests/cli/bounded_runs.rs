@@ -6,30 +6,20 @@
 
 use std::fs;
 use std::path::Path;
-use std::process::{Command, Output, Stdio};
-use std::time::{Duration, Instant};
+use std::process::Output;
+use std::time::Duration;
 
-use crate::common::{self, closed_loop_with, path, python, with_default_signals};
+use crate::common::{self, closed_loop_with, path, python};
+use crate::hostile::{finish, spawn, wait_for_folder};
 
 /// `dfacs ARGS` given `seconds`: its output, or a failure naming the hang
 /// (the child is killed first).
 fn dfacs_within(args: &[&str], seconds: u64) -> Output {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_dfacs"))
-        .args(args)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("dfacs starts");
-    let started = Instant::now();
-    while child.try_wait().expect("waits").is_none() {
-        if started.elapsed() > Duration::from_secs(seconds) {
-            let _ = child.kill();
-            let _ = child.wait();
-            panic!("dfacs {args:?} did not end within {seconds} s");
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    }
-    child.wait_with_output().expect("dfacs ends")
+    finish(
+        spawn(args),
+        Duration::from_secs(seconds),
+        &format!("dfacs {args:?}"),
+    )
 }
 
 /// A refusal: exit 2 within the deadline, one line naming `needles`.
@@ -289,17 +279,8 @@ fn an_interrupted_per_sample_run_names_its_samples_incomplete() {
     let dir = tempfile::tempdir().expect("temp dir");
     let file = scenario(dir.path(), "long.toml", &shipped_closed_loop(20000.0));
     let run = dir.path().join("run");
-    let child = with_default_signals(&mut Command::new(env!("CARGO_BIN_EXE_dfacs")))
-        .args(["simulate", "-q", "--per-sample", "-o", path(&run), &file])
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("dfacs starts");
-    let started = Instant::now();
-    while !run.join("INCOMPLETE").exists() {
-        assert!(started.elapsed() < Duration::from_secs(60), "no run folder");
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    let child = spawn(&["simulate", "-q", "--per-sample", "-o", path(&run), &file]);
+    wait_for_folder(&run);
     std::thread::sleep(Duration::from_millis(1500));
     common::send_signal(child.id(), "TERM");
     let out = child.wait_with_output().expect("dfacs ends");
@@ -342,29 +323,11 @@ fn a_signal_during_the_loop_analysis_ends_it_promptly() {
         );
     fs::write(&file, text).expect("written");
     let run = dir.path().join("run");
-    let child = with_default_signals(&mut Command::new(env!("CARGO_BIN_EXE_dfacs")))
-        .args(["simulate", "-q", "-o", path(&run), &file])
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("dfacs starts");
-    let started = Instant::now();
-    while !run.join("INCOMPLETE").exists() {
-        assert!(started.elapsed() < Duration::from_secs(60), "no run folder");
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    let child = spawn(&["simulate", "-q", "-o", path(&run), &file]);
+    wait_for_folder(&run);
     std::thread::sleep(Duration::from_secs(ANALYSIS_AFTER_S));
     common::send_signal(child.id(), "TERM");
-    let signalled = Instant::now();
-    let mut child = child;
-    while child.try_wait().expect("waits").is_none() {
-        if signalled.elapsed() > Duration::from_secs(20) {
-            let _ = child.kill();
-            panic!("the analysis went on for 20 s after SIGTERM");
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    }
-    let out = child.wait_with_output().expect("dfacs ends");
+    let out = finish(child, Duration::from_secs(20), "the analysis after SIGTERM");
     let (code, _, stderr) = common::outcome(out);
     assert_eq!(code, 143, "{stderr}");
     let marker = fs::read_to_string(run.join("INCOMPLETE")).expect("marker kept");

@@ -251,12 +251,7 @@ fn an_interrupt_stops_the_run_and_leaves_it_marked_incomplete() {
         .stderr(Stdio::piped())
         .spawn()
         .expect("dfacs starts");
-    // The marker is written just before the run starts.
-    let started = Instant::now();
-    while !run.join("INCOMPLETE").exists() {
-        assert!(started.elapsed() < Duration::from_secs(60), "no run folder");
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    crate::hostile::wait_for_folder(&run);
     std::thread::sleep(Duration::from_millis(1500));
     let signal = Command::new("kill")
         .args(["-INT", &child.id().to_string()])

@@ -141,13 +141,19 @@ fn free_flight(span: f64, max_step: f64) -> String {
     )
 }
 
-/// Waits until the run has made its folder and started integrating.
-fn wait_started(dir: &Path) {
+/// Waits, under the guard, until the run has made its folder (the marker
+/// is written just before the run starts).
+pub(crate) fn wait_for_folder(dir: &Path) {
     let start = Instant::now();
     while !dir.join("INCOMPLETE").exists() {
         assert!(start.elapsed() < GUARD, "the run never started");
         sleep(Duration::from_millis(10));
     }
+}
+
+/// Waits until the run has made its folder and started integrating.
+fn wait_started(dir: &Path) {
+    wait_for_folder(dir);
     sleep(Duration::from_millis(700));
 }
 
