@@ -584,8 +584,10 @@ impl Dispersion {
                 Distribution::List { values }
             }
             (other, _) => {
+                let names: Vec<&str> = KEYS.iter().map(|(name, _)| *name).collect();
                 return Err(format!(
-                    "unknown distribution \"{other}\" (normal, lognormal, uniform, list, seed)"
+                    "unknown distribution \"{other}\" ({})",
+                    names.join(", ")
                 ));
             }
         };
